@@ -1,0 +1,51 @@
+"""The decorator flavours used by every kernel, defined once.
+
+* ``kernel``: a module-level, fixed-purpose function compiled in nopython
+  mode and cached on disk.  Scalar GLSL built-ins and per-pixel shading
+  terms use it; they are callable from Python and from other kernels.
+* ``parallel_kernel``: the same with ``parallel=True`` for the one loop
+  owner of a pass (``prange`` over tiles or rows).
+
+Both use ``error_model='numpy'`` (a division by zero gives inf/NaN as in
+GLSL, not a Python exception, and divisions need no extra branch) and the
+fast-math set of :mod:`softgl.config`.  No other module spells out
+``fastmath=`` or ``cache=``; ``tests/test_jit_hygiene.py`` checks that.
+
+The on-disk cache lives in ``NUMBA_CACHE_DIR`` when it is set, else in
+``__pycache__`` next to each module; it is keyed on the CPU, so a cache
+copied to another machine recompiles.
+"""
+
+from numba import njit
+
+from . import config
+
+_COMMON = dict(cache=True, nogil=True, error_model="numpy", fastmath=set(config.FASTMATH))
+
+
+def kernel(fn=None, **overrides):
+    """``@kernel`` or ``@kernel(inline="always")``: a cached nopython function."""
+    opts = dict(_COMMON, **overrides)
+    if fn is None:
+        return njit(**opts)
+    return njit(**opts)(fn)
+
+
+def parallel_kernel(fn=None, **overrides):
+    """Like :func:`kernel` with ``parallel=True``: the loop owner of a pass."""
+    opts = dict(_COMMON, parallel=True, **overrides)
+    if fn is None:
+        return njit(**opts)
+    return njit(**opts)(fn)
+
+
+def exact_kernel(fn=None, **overrides):
+    """A cached nopython function with no fast-math at all.
+
+    For code whose result must be reproducible to the bit against another
+    implementation (integer hashes, fixed-point setup, reference twins).
+    """
+    opts = dict(_COMMON, fastmath=False, **overrides)
+    if fn is None:
+        return njit(**opts)
+    return njit(**opts)(fn)

@@ -1,0 +1,24 @@
+"""Constants that every stage agrees on, in one place.
+
+Nothing here is ever reassigned at run time: Numba freezes module globals
+into compiled code, so a value that changes after import would silently
+disagree with the kernels that were compiled before.
+"""
+
+#: Fixed-point sub-pixel precision of snapped vertex positions (GL requires
+#: at least 4; llvmpipe uses 8).
+SUBPIXEL_BITS = 8
+SUBPIXEL_SCALE = 1 << SUBPIXEL_BITS
+
+#: Edge length of a screen tile in pixels; tiles are the unit of parallel work.
+TILE_SIZE = 64
+
+#: LLVM fast-math flags used by every kernel. ``nnan`` and ``ninf`` are left
+#: out on purpose so NaN and infinity checks survive optimisation; ``reassoc``
+#: is left out so results do not depend on how LLVM chose to vectorise a
+#: reduction (frames stay bit-identical across builds and thread counts).
+FASTMATH = frozenset({"nsz", "arcp", "contract", "afn"})
+
+#: The largest framebuffer side the library accepts (GL_MAX_VIEWPORT_DIMS of
+#: llvmpipe is 16384).
+MAX_FRAMEBUFFER_SIZE = 16384

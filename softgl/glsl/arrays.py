@@ -1,0 +1,357 @@
+"""GLSL built-ins on NumPy arrays, compiled from the kernels' own functions.
+
+Each name here is a NumPy ufunc (or generalized ufunc) whose inner loop
+calls the very same nopython function that the shading kernels call, so a
+property test on arrays tests the kernels' arithmetic.  Pass float32
+arrays for GLSL ``highp`` results; float64 arrays give the float64
+specialisation of the same code.
+
+Conventions:
+
+* component-wise built-ins (``fract``, ``mix``, ``clamp``, ...) are plain
+  ufuncs and broadcast, which is GLSL's component-wise semantics on
+  vectors: ``mix(x, y, a[..., None])`` is ``mix(vec3, vec3, float)``;
+* vectors are the last axis, of length 2, 3 or 4: ``dot(x, y)`` maps
+  ``(..., n), (..., n) -> (...)``;
+* matrices are ``(..., N, N)`` arrays indexed ``m[..., c, r]`` like GLSL's
+  ``m[c][r]`` (column first); ``mat_mul_vec(m, v)`` is GLSL ``m * v`` and
+  ``vec_mul_mat(v, m)`` is GLSL ``v * m``.
+
+Each function compiles for a dtype on its first call with that dtype.
+"""
+
+import numba
+import numpy as np
+
+from . import common, exponential, geometric, matrix, trig
+
+
+def _ufunc(fn, nargs):
+    # The ufunc's inner loop is a closure over the kernel: Numba freezes the
+    # captured dispatcher as a constant, so the loop calls the same
+    # compiled function.
+    if nargs == 1:
+        def body(x):
+            return fn(x)
+    elif nargs == 2:
+        def body(x, y):
+            return fn(x, y)
+    else:
+        def body(x, y, z):
+            return fn(x, y, z)
+    body.__name__ = fn.__name__
+    uf = numba.vectorize(nopython=True)(body)
+    uf.__doc__ = (f"NumPy ufunc form of :func:`softgl.glsl.{fn.__name__}`.\n\n"
+                  + (fn.__doc__ or ""))
+    return uf
+
+
+abs = _ufunc(common.abs, 1)
+sign = _ufunc(common.sign, 1)
+floor = _ufunc(common.floor, 1)
+ceil = _ufunc(common.ceil, 1)
+fract = _ufunc(common.fract, 1)
+mod = _ufunc(common.mod, 2)
+min = _ufunc(common.min, 2)
+max = _ufunc(common.max, 2)
+clamp = _ufunc(common.clamp, 3)
+mix = _ufunc(common.mix, 3)
+step = _ufunc(common.step, 2)
+smoothstep = _ufunc(common.smoothstep, 3)
+sqrt = _ufunc(exponential.sqrt, 1)
+inversesqrt = _ufunc(exponential.inversesqrt, 1)
+pow = _ufunc(exponential.pow, 2)
+exp = _ufunc(exponential.exp, 1)
+exp2 = _ufunc(exponential.exp2, 1)
+log = _ufunc(exponential.log, 1)
+log2 = _ufunc(exponential.log2, 1)
+radians = _ufunc(trig.radians, 1)
+degrees = _ufunc(trig.degrees, 1)
+sin = _ufunc(trig.sin, 1)
+cos = _ufunc(trig.cos, 1)
+tan = _ufunc(trig.tan, 1)
+asin = _ufunc(trig.asin, 1)
+acos = _ufunc(trig.acos, 1)
+atan2 = _ufunc(trig.atan2, 2)
+_atan1 = _ufunc(trig.atan, 1)
+
+
+def atan(y, x=None):
+    """GLSL ``atan(y_over_x)`` or ``atan(y, x)`` on arrays; see :func:`softgl.glsl.atan`."""
+    if x is None:
+        return _atan1(y)
+    return atan2(y, x)
+
+
+# ---------------------------------------------------------------- vectors
+
+def _width(name, *arrays):
+    n = arrays[0].shape[-1] if arrays[0].ndim else 0
+    if n not in (2, 3, 4) or any(a.shape[-1:] != (n,) for a in arrays):
+        shapes = ", ".join(str(a.shape) for a in arrays)
+        raise ValueError(f"{name}: expected vectors on the last axis of length 2, 3 or 4 "
+                         f"(all the same), got shapes {shapes}")
+    return n
+
+
+def _floats(*xs):
+    """As arrays of one float dtype (float32 only if every input is float32)."""
+    arrays = [np.asarray(x) for x in xs]
+    dtype = np.result_type(*arrays, np.float32)
+    if dtype != np.float32:
+        dtype = np.float64
+    return [np.ascontiguousarray(a, dtype=dtype) for a in arrays]
+
+
+def _out(loop_args, core, dtype):
+    # Dynamic gufuncs need their output passed in: allocate it for the
+    # broadcast loop dimensions plus the core dimensions of the result.
+    loop = np.broadcast_shapes(*loop_args)
+    return np.empty(loop + core, dtype=dtype)
+
+
+@numba.guvectorize("(n),(n)->()", nopython=True)
+def _dot(x, y, out):
+    n = x.shape[0]
+    if n == 2:
+        out[0] = geometric.dot2((x[0], x[1]), (y[0], y[1]))
+    elif n == 3:
+        out[0] = geometric.dot3((x[0], x[1], x[2]), (y[0], y[1], y[2]))
+    else:
+        out[0] = geometric.dot4((x[0], x[1], x[2], x[3]), (y[0], y[1], y[2], y[3]))
+
+
+@numba.guvectorize("(n)->()", nopython=True)
+def _length(x, out):
+    n = x.shape[0]
+    if n == 2:
+        out[0] = geometric.length2((x[0], x[1]))
+    elif n == 3:
+        out[0] = geometric.length3((x[0], x[1], x[2]))
+    else:
+        out[0] = geometric.length4((x[0], x[1], x[2], x[3]))
+
+
+@numba.guvectorize("(n),(n)->()", nopython=True)
+def _distance(x, y, out):
+    n = x.shape[0]
+    if n == 2:
+        out[0] = geometric.distance2((x[0], x[1]), (y[0], y[1]))
+    elif n == 3:
+        out[0] = geometric.distance3((x[0], x[1], x[2]), (y[0], y[1], y[2]))
+    else:
+        out[0] = geometric.distance4((x[0], x[1], x[2], x[3]), (y[0], y[1], y[2], y[3]))
+
+
+@numba.guvectorize("(n)->(n)", nopython=True)
+def _normalize(x, out):
+    n = x.shape[0]
+    if n == 2:
+        r = geometric.normalize2((x[0], x[1]))
+        out[0], out[1] = r
+    elif n == 3:
+        r = geometric.normalize3((x[0], x[1], x[2]))
+        out[0], out[1], out[2] = r
+    else:
+        r = geometric.normalize4((x[0], x[1], x[2], x[3]))
+        out[0], out[1], out[2], out[3] = r
+
+
+@numba.guvectorize("(n),(n)->(n)", nopython=True)
+def _reflect(i, nn, out):
+    n = i.shape[0]
+    if n == 2:
+        r = geometric.reflect2((i[0], i[1]), (nn[0], nn[1]))
+        out[0], out[1] = r
+    elif n == 3:
+        r = geometric.reflect3((i[0], i[1], i[2]), (nn[0], nn[1], nn[2]))
+        out[0], out[1], out[2] = r
+    else:
+        r = geometric.reflect4((i[0], i[1], i[2], i[3]), (nn[0], nn[1], nn[2], nn[3]))
+        out[0], out[1], out[2], out[3] = r
+
+
+@numba.guvectorize("(n),(n),()->(n)", nopython=True)
+def _refract(i, nn, eta, out):
+    n = i.shape[0]
+    e = eta
+    if n == 2:
+        r = geometric.refract2((i[0], i[1]), (nn[0], nn[1]), e)
+        out[0], out[1] = r
+    elif n == 3:
+        r = geometric.refract3((i[0], i[1], i[2]), (nn[0], nn[1], nn[2]), e)
+        out[0], out[1], out[2] = r
+    else:
+        r = geometric.refract4((i[0], i[1], i[2], i[3]), (nn[0], nn[1], nn[2], nn[3]), e)
+        out[0], out[1], out[2], out[3] = r
+
+
+@numba.guvectorize("(n),(n),(n)->(n)", nopython=True)
+def _faceforward(nn, i, nref, out):
+    n = i.shape[0]
+    if n == 2:
+        r = geometric.faceforward2((nn[0], nn[1]), (i[0], i[1]), (nref[0], nref[1]))
+        out[0], out[1] = r
+    elif n == 3:
+        r = geometric.faceforward3((nn[0], nn[1], nn[2]), (i[0], i[1], i[2]),
+                                   (nref[0], nref[1], nref[2]))
+        out[0], out[1], out[2] = r
+    else:
+        r = geometric.faceforward4((nn[0], nn[1], nn[2], nn[3]), (i[0], i[1], i[2], i[3]),
+                                   (nref[0], nref[1], nref[2], nref[3]))
+        out[0], out[1], out[2], out[3] = r
+
+
+@numba.guvectorize("(n),(n)->(n)", nopython=True)
+def _cross(x, y, out):
+    r = geometric.cross3((x[0], x[1], x[2]), (y[0], y[1], y[2]))
+    out[0], out[1], out[2] = r
+
+
+def dot(x, y):
+    """GLSL ``dot(x, y)`` on ``(..., n)`` arrays -> ``(...)``."""
+    x, y = _floats(x, y)
+    _width("dot", x, y)
+    out = _out((x.shape[:-1], y.shape[:-1]), (), x.dtype)
+    _dot(x, y, out)
+    return out
+
+
+def length(x):
+    """GLSL ``length(x)`` on ``(..., n)`` arrays -> ``(...)``."""
+    (x,) = _floats(x)
+    _width("length", x)
+    out = _out((x.shape[:-1],), (), x.dtype)
+    _length(x, out)
+    return out
+
+
+def distance(p0, p1):
+    """GLSL ``distance(p0, p1)`` on ``(..., n)`` arrays -> ``(...)``."""
+    p0, p1 = _floats(p0, p1)
+    _width("distance", p0, p1)
+    out = _out((p0.shape[:-1], p1.shape[:-1]), (), p0.dtype)
+    _distance(p0, p1, out)
+    return out
+
+
+def normalize(x):
+    """GLSL ``normalize(x)`` on ``(..., n)`` arrays."""
+    (x,) = _floats(x)
+    _width("normalize", x)
+    out = np.empty_like(x)
+    _normalize(x, out)
+    return out
+
+
+def cross(x, y):
+    """GLSL ``cross(x, y)`` on ``(..., 3)`` arrays."""
+    x, y = _floats(x, y)
+    if _width("cross", x, y) != 3:
+        raise ValueError(f"cross: expected (..., 3) arrays, got {x.shape} and {y.shape}")
+    out = _out((x.shape[:-1], y.shape[:-1]), (3,), x.dtype)
+    _cross(x, y, out)
+    return out
+
+
+def reflect(I, N):
+    """GLSL ``reflect(I, N)`` on ``(..., n)`` arrays."""
+    I, N = _floats(I, N)
+    _width("reflect", I, N)
+    out = _out((I.shape[:-1], N.shape[:-1]), I.shape[-1:], I.dtype)
+    _reflect(I, N, out)
+    return out
+
+
+def refract(I, N, eta):
+    """GLSL ``refract(I, N, eta)`` on ``(..., n)`` arrays and ``(...)`` eta."""
+    I, N, eta = _floats(I, N, eta)
+    _width("refract", I, N)
+    out = _out((I.shape[:-1], N.shape[:-1], eta.shape), I.shape[-1:], I.dtype)
+    _refract(I, N, eta, out)
+    return out
+
+
+def faceforward(N, I, Nref):
+    """GLSL ``faceforward(N, I, Nref)`` on ``(..., n)`` arrays."""
+    N, I, Nref = _floats(N, I, Nref)
+    _width("faceforward", N, I, Nref)
+    out = _out((N.shape[:-1], I.shape[:-1], Nref.shape[:-1]), N.shape[-1:], N.dtype)
+    _faceforward(N, I, Nref, out)
+    return out
+
+
+# --------------------------------------------------------------- matrices
+
+@numba.guvectorize("(n,n),(n)->(n)", nopython=True)
+def _mat_mul_vec(m, v, out):
+    n = v.shape[0]
+    if n == 2:
+        r = matrix.mat2_mul_vec2((m[0, 0], m[0, 1], m[1, 0], m[1, 1]), (v[0], v[1]))
+        out[0], out[1] = r
+    elif n == 3:
+        r = matrix.mat3_mul_vec3((m[0, 0], m[0, 1], m[0, 2], m[1, 0], m[1, 1], m[1, 2],
+                                  m[2, 0], m[2, 1], m[2, 2]), (v[0], v[1], v[2]))
+        out[0], out[1], out[2] = r
+    else:
+        r = matrix.mat4_mul_vec4((m[0, 0], m[0, 1], m[0, 2], m[0, 3], m[1, 0], m[1, 1], m[1, 2],
+                                  m[1, 3], m[2, 0], m[2, 1], m[2, 2], m[2, 3], m[3, 0], m[3, 1],
+                                  m[3, 2], m[3, 3]), (v[0], v[1], v[2], v[3]))
+        out[0], out[1], out[2], out[3] = r
+
+
+@numba.guvectorize("(n),(n,n)->(n)", nopython=True)
+def _vec_mul_mat(v, m, out):
+    n = v.shape[0]
+    if n == 2:
+        r = matrix.vec2_mul_mat2((v[0], v[1]), (m[0, 0], m[0, 1], m[1, 0], m[1, 1]))
+        out[0], out[1] = r
+    elif n == 3:
+        r = matrix.vec3_mul_mat3((v[0], v[1], v[2]), (m[0, 0], m[0, 1], m[0, 2], m[1, 0],
+                                                      m[1, 1], m[1, 2], m[2, 0], m[2, 1],
+                                                      m[2, 2]))
+        out[0], out[1], out[2] = r
+    else:
+        r = matrix.vec4_mul_mat4((v[0], v[1], v[2], v[3]),
+                                 (m[0, 0], m[0, 1], m[0, 2], m[0, 3], m[1, 0], m[1, 1], m[1, 2],
+                                  m[1, 3], m[2, 0], m[2, 1], m[2, 2], m[2, 3], m[3, 0], m[3, 1],
+                                  m[3, 2], m[3, 3]))
+        out[0], out[1], out[2], out[3] = r
+
+
+def _check_mat(name, m, v):
+    n = _width(name, v)
+    if m.shape[-2:] != (n, n):
+        raise ValueError(f"{name}: expected a (..., {n}, {n}) matrix for a vec{n}, got {m.shape}")
+
+
+def mat_mul_vec(m, v):
+    """GLSL ``m * v``: ``(..., N, N)`` matrices (``m[..., c, r]``) times ``(..., N)`` vectors."""
+    m, v = _floats(m, v)
+    _check_mat("mat_mul_vec", m, v)
+    out = _out((m.shape[:-2], v.shape[:-1]), v.shape[-1:], v.dtype)
+    _mat_mul_vec(m, v, out)
+    return out
+
+
+def vec_mul_mat(v, m):
+    """GLSL ``v * m``: ``(..., N)`` row vectors times ``(..., N, N)`` matrices."""
+    v, m = _floats(v, m)
+    _check_mat("vec_mul_mat", m, v)
+    out = _out((m.shape[:-2], v.shape[:-1]), v.shape[-1:], v.dtype)
+    _vec_mul_mat(v, m, out)
+    return out
+
+
+def mat_mul_mat(a, b):
+    """GLSL ``a * b`` for ``(..., N, N)`` matrices indexed ``[c, r]``.
+
+    Column c of the result is ``a * b[c]``, computed by :func:`mat_mul_vec`
+    on each column so that it runs the kernels' ``matN_mul_vecN``.
+    """
+    a, b = _floats(a, b)
+    n = a.shape[-1]
+    if a.shape[-2:] != (n, n) or b.shape[-2:] != (n, n) or n not in (2, 3, 4):
+        raise ValueError(f"mat_mul_mat: expected two (..., N, N) matrices, N in 2..4, "
+                         f"got {a.shape} and {b.shape}")
+    return mat_mul_vec(a[..., None, :, :], b)
