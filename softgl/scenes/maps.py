@@ -1,0 +1,180 @@
+"""Height maps and normal maps: generated procedurally, or read from images.
+
+The defaults are made here, seeded and deterministic, so the scene needs
+nothing downloaded.  Generation uses only integer hashing and IEEE
+additions and multiplications in NumPy, so the same seed gives the same
+bits on every platform.
+
+Maps are images in softgl's convention: (H, W) or (H, W, C) float32, row 0
+at the top.  A height map holds heights in [0, 1]; a normal map holds
+tangent-space normals encoded as ``n * 0.5 + 0.5`` in RGB (x right, y up
+the image, z out of the surface), as normal-map images are stored.
+"""
+
+from __future__ import annotations
+
+import os
+
+import numpy as np
+
+_MASK32 = np.uint64(0xFFFFFFFF)
+
+
+def _hash2(ix: np.ndarray, iy: np.ndarray, seed: int) -> np.ndarray:
+    """A 32-bit integer hash of lattice points, mapped to [0, 1)."""
+    h = (ix.astype(np.uint64) * np.uint64(0x8DA6B343) + iy.astype(np.uint64) * np.uint64(0xD8163841)
+         + np.uint64(seed) * np.uint64(0xCB1AB31F)) & _MASK32
+    h ^= h >> np.uint64(15)
+    h = (h * np.uint64(0x2C1B3C6D)) & _MASK32
+    h ^= h >> np.uint64(12)
+    h = (h * np.uint64(0x297A2D39)) & _MASK32
+    h ^= h >> np.uint64(15)
+    return h.astype(np.float64) / 4294967296.0
+
+
+def _value_noise(size: int, cells: int, seed: int) -> np.ndarray:
+    """Periodic value noise on a size x size grid with `cells` lattice cells per side."""
+    coords = (np.arange(size, dtype=np.float64) + 0.5) * (cells / size)
+    i0 = np.floor(coords).astype(np.int64)
+    f = coords - i0
+    f = f * f * (3.0 - 2.0 * f)  # smooth (Hermite) interpolation weights
+    i1 = (i0 + 1) % cells
+    i0 = i0 % cells
+    y0, x0 = np.meshgrid(i0, i0, indexing="ij")
+    y1, x1 = np.meshgrid(i1, i1, indexing="ij")
+    fy, fx = np.meshgrid(f, f, indexing="ij")
+    v00 = _hash2(x0, y0, seed)
+    v10 = _hash2(x1, y0, seed)
+    v01 = _hash2(x0, y1, seed)
+    v11 = _hash2(x1, y1, seed)
+    top = v00 + (v10 - v00) * fx
+    bottom = v01 + (v11 - v01) * fx
+    return top + (bottom - top) * fy
+
+
+def fbm(size: int, *, octaves: int = 6, base_cells: int = 4, gain: float = 0.5,
+        seed: int = 0) -> np.ndarray:
+    """Tileable fractal Brownian motion in [0, 1], (size, size) float64."""
+    total = np.zeros((size, size))
+    amp, norm = 1.0, 0.0
+    for o in range(octaves):
+        cells = base_cells << o
+        if cells > size:
+            break
+        total += amp * _value_noise(size, cells, seed * 131 + o)
+        norm += amp
+        amp *= gain
+    return total / norm
+
+
+def default_height_map(size: int = 256, seed: int = 7) -> np.ndarray:
+    """Rolling snowy hills with a basin in the middle for the lake, (size, size) float32."""
+    n = fbm(size, octaves=7, base_cells=3, seed=seed)
+    n = (n - n.min()) / (n.max() - n.min())
+    # A bowl around the centre keeps open water in front of the camera and
+    # lifts the far rim into mountains.
+    y, x = np.meshgrid(np.linspace(-1, 1, size), np.linspace(-1, 1, size), indexing="ij")
+    r = np.sqrt(x * x + y * y)
+    bowl = np.clip((r - 0.25) / 0.75, 0.0, 1.0)
+    h = 0.15 + 0.85 * (0.55 * n + 0.45 * n * n) * (0.25 + 0.75 * bowl) + 0.25 * bowl * bowl
+    return np.clip(h / h.max(), 0.0, 1.0).astype(np.float32)
+
+
+def normal_map_from_height(height: np.ndarray, strength: float = 8.0) -> np.ndarray:
+    """Tangent-space normal map (H, W, 3) float32 of a periodic height image.
+
+    Slopes are central differences per texel with wrap-around (so a
+    tileable height gives a tileable normal map), scaled by ``strength``:
+    ``n = normalize(-strength * dh/dx, -strength * dh/dy, 1)``.
+    """
+    h = np.asarray(height, dtype=np.float64)
+    # x grows to the right, y up the image (the row index grows downwards).
+    dx = (np.roll(h, -1, axis=1) - np.roll(h, 1, axis=1)) * 0.5
+    dy = (np.roll(h, 1, axis=0) - np.roll(h, -1, axis=0)) * 0.5
+    n = np.stack([-dx * strength, -dy * strength, np.ones_like(h)], axis=-1)
+    n /= np.linalg.norm(n, axis=-1, keepdims=True)
+    return (n * 0.5 + 0.5).astype(np.float32)
+
+
+def default_normal_map(size: int = 256, seed: int = 11) -> np.ndarray:
+    """Tileable bumps and dents of a snowy, icy surface, (size, size, 3) float32."""
+    bumps = fbm(size, octaves=5, base_cells=8, gain=0.55, seed=seed)
+    return normal_map_from_height(bumps, strength=24.0)
+
+
+# ------------------------------------------------------------------ files
+
+def _read_image(path: str | os.PathLike, what: str) -> np.ndarray:
+    from PIL import Image, UnidentifiedImageError
+
+    try:
+        with Image.open(path) as im:
+            im.load()
+            mode = im.mode
+            if mode in ("I;16", "I;16B", "I;16L", "I"):
+                arr = np.asarray(im, dtype=np.float64) / 65535.0
+            elif mode == "F":
+                arr = np.asarray(im, dtype=np.float64)
+            else:
+                if mode not in ("L", "LA", "RGB", "RGBA"):
+                    im = im.convert("RGBA" if "A" in mode else "RGB")
+                arr = np.asarray(im, dtype=np.float64) / 255.0
+    except FileNotFoundError:
+        raise ValueError(f"{what}: no such file: {os.fspath(path)!r}") from None
+    except (UnidentifiedImageError, OSError, SyntaxError) as exc:
+        raise ValueError(f"{what}: {os.fspath(path)!r} is not a readable image ({exc})") from None
+    if arr.size == 0 or min(arr.shape[:2]) < 2:
+        raise ValueError(f"{what}: {os.fspath(path)!r} is too small ({arr.shape[1]}x{arr.shape[0]}); "
+                         "need at least 2x2 pixels")
+    return arr
+
+
+def load_height_map(path: str | os.PathLike) -> np.ndarray:
+    """Read an 8- or 16-bit greyscale (or RGB, averaged) image as heights in [0, 1]."""
+    arr = _read_image(path, "height map")
+    if arr.ndim == 3:
+        arr = arr[..., :3].mean(axis=-1) if arr.shape[-1] >= 3 else arr[..., 0]
+    return np.clip(arr, 0.0, 1.0).astype(np.float32)
+
+
+def load_normal_map(path: str | os.PathLike) -> np.ndarray:
+    """Read an RGB normal-map image (8 or 16 bit) as (H, W, 3) float32 in [0, 1]."""
+    arr = _read_image(path, "normal map")
+    if arr.ndim != 3 or arr.shape[-1] < 3:
+        raise ValueError(f"normal map: {os.fspath(path)!r} must be an RGB image, "
+                         f"got {'greyscale' if arr.ndim == 2 else f'{arr.shape[-1]} channels'}")
+    return arr[..., :3].astype(np.float32)
+
+
+def as_height_map(value) -> np.ndarray:
+    """A height map from a path or an array, validated: (H, W) float32 in [0, 1]."""
+    if isinstance(value, (str, os.PathLike)):
+        return load_height_map(value)
+    arr = np.asarray(value)
+    if arr.ndim == 3 and arr.shape[-1] == 1:
+        arr = arr[..., 0]
+    if arr.ndim != 2 or min(arr.shape) < 2:
+        raise ValueError(f"height map: expected an (H, W) array with H, W >= 2, got shape {arr.shape}")
+    if not np.issubdtype(arr.dtype, np.number):
+        raise ValueError(f"height map: expected a numeric array, got dtype {arr.dtype}")
+    if np.issubdtype(arr.dtype, np.integer):
+        arr = arr / float(np.iinfo(arr.dtype).max)
+    arr = np.asarray(arr, dtype=np.float32)
+    if not np.isfinite(arr).all():
+        raise ValueError("height map: contains NaN or infinite values")
+    return np.clip(arr, 0.0, 1.0)
+
+
+def as_normal_map(value) -> np.ndarray:
+    """A normal map from a path or an array, validated: (H, W, 3) float32 in [0, 1]."""
+    if isinstance(value, (str, os.PathLike)):
+        return load_normal_map(value)
+    arr = np.asarray(value)
+    if arr.ndim != 3 or arr.shape[-1] not in (3, 4) or min(arr.shape[:2]) < 2:
+        raise ValueError(f"normal map: expected an (H, W, 3) array with H, W >= 2, got shape {arr.shape}")
+    if np.issubdtype(arr.dtype, np.integer):
+        arr = arr / float(np.iinfo(arr.dtype).max)
+    arr = np.asarray(arr[..., :3], dtype=np.float32)
+    if not np.isfinite(arr).all():
+        raise ValueError("normal map: contains NaN or infinite values")
+    return np.clip(arr, 0.0, 1.0)
