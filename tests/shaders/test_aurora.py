@@ -1,0 +1,227 @@
+"""The aurora skybox: the port against its GLSL original, and fast against reference.
+
+* both kernels against llvmpipe running ``glsl/aurora.frag`` with the same
+  camera and uniforms, at several times and cameras (figures printed with
+  ``image_report``; run pytest with ``-s`` to see them);
+* the fast (float32, vectorised) kernel against the reference (scalar,
+  float64) kernel: max abs error <= 1e-4 and mean <= 1e-6 per channel;
+* the interface: masks, ``sky_color``, ``sky_colors``, validation;
+* the algebra the fast kernel relies on (the folded avgCol weights).
+"""
+
+import re
+
+import numba
+import numpy as np
+import pytest
+from hypothesis import given, strategies as st
+
+from softgl.shaders import aurora
+from tests.conftest import image_report
+
+W, H = 160, 90
+
+# name -> look_at arguments; together they cover a level view over the
+# horizon, a turned and raised view, a rolled camera (an oblique horizon), a
+# view near the zenith, and a camera moved far and high (ray-origin parallax).
+CAMERAS = {
+    "horizon": dict(eye=(0.0, 3.0, 0.0), target=(0.0, 7.0, -20.0), fov=60.0),
+    "east": dict(eye=(4.0, 2.0, -3.0), target=(30.0, 14.0, -5.0), fov=50.0),
+    "rolled": dict(eye=(5.0, 2.0, 5.0), target=(25.0, 9.0, -10.0), fov=70.0, up=(0.3, 1.0, 0.0)),
+    "zenith": dict(eye=(0.0, 1.0, 0.0), target=(0.4, 20.0, 0.3), fov=90.0),
+    "far_high": dict(eye=(-60.0, 25.0, 80.0), target=(-50.0, 24.0, 60.0), fov=60.0),
+}
+
+
+def uniforms(camera, time, width=W, height=H):
+    c = CAMERAS[camera]
+    return aurora.AuroraUniforms.look_at(c["eye"], c["target"], c["fov"], width / height,
+                                         time=time, up=c.get("up", (0.0, 1.0, 0.0)))
+
+
+GL_CASES = [("horizon", 0.0), ("horizon", 7.5), ("horizon", 123.4), ("east", 3.0),
+            ("rolled", 50.0), ("zenith", 11.0), ("far_high", 2.0)]
+
+
+# ------------------------------------------------------------ vs llvmpipe
+@pytest.mark.gl
+@pytest.mark.parametrize("camera, time", GL_CASES)
+def test_port_matches_glsl_on_llvmpipe(gl, camera, time):
+    u = uniforms(camera, time)
+    expected = gl.render_fullscreen(aurora.glsl(), (W, H), uniforms=u.gl_uniforms(W, H))
+    fast = aurora.render_sky(W, H, u)
+    ref = aurora.render_sky(W, H, u, kernel="reference")
+    for name, image in (("fast", fast), ("reference", ref)):
+        mae, max_err, psnr = image_report(f"aurora {camera} t={time} {name} vs llvmpipe",
+                                          image, expected)
+        assert mae <= 1 / 255 and psnr >= 40.0          # the project's thresholds
+        assert mae <= 2e-6 and max_err <= 2e-4 and psnr >= 80.0   # what the port achieves
+    # the images are not trivially equal: there is an aurora in them
+    assert expected[..., 1].max() > 0.2
+
+
+# ------------------------------------------------------------ fast vs reference
+FAST_CASES = [(cam, t) for cam in CAMERAS for t in (0.0, 42.0)] + [("horizon", 1000.0)]
+
+
+@pytest.mark.parametrize("camera, time", FAST_CASES)
+def test_fast_kernel_matches_reference_kernel(camera, time):
+    w, h = 96, 54
+    u = uniforms(camera, time, w, h)
+    fast = aurora.render_sky(w, h, u)
+    ref = aurora.render_sky(w, h, u, kernel="reference")
+    diff = np.abs(fast.astype(np.float64) - ref)
+    image_report(f"aurora {camera} t={time} fast vs reference", fast, ref)
+    assert diff.max() <= 1e-4
+    assert diff.mean(axis=(0, 1)).max() <= 1e-6
+    assert np.all(fast[..., 3] == 1.0)
+
+
+def test_image_looks_like_an_aurora():
+    u = uniforms("horizon", 3.0)
+    img = aurora.render_sky(W, H, u)
+    ndc_y = (H - np.arange(H) - 0.5) / H * 2.0 - 1.0
+    horizon_ndc = -np.tan(np.arctan2(4.0, 20.0)) / np.tan(np.radians(30.0))
+    sky, ground = img[ndc_y > horizon_ndc + 0.05], img[ndc_y < horizon_ndc - 0.05]
+    assert np.all(np.isfinite(img)) and img.min() >= 0.0 and img.max() <= 1.0
+    # green and teal curtains above the horizon: where bright, green beats red
+    # everywhere and blue on average
+    bright = sky[sky[..., 1] > 0.15]
+    assert len(bright) > 20
+    assert np.all(bright[:, 1] > bright[:, 0]) and bright[:, 1].mean() > 1.2 * bright[:, 2].mean()
+    # and only the dark blue gradient below it: blue the strongest channel
+    assert np.all(ground[..., 2] > ground[..., 0]) and np.all(ground[..., 2] > ground[..., 1])
+    assert ground[..., :3].max() < 0.2
+
+
+def test_aurora_moves_smoothly_in_time():
+    a = aurora.render_sky(96, 54, uniforms("horizon", 10.0, 96, 54))
+    b = aurora.render_sky(96, 54, uniforms("horizon", 10.1, 96, 54))
+    c = aurora.render_sky(96, 54, uniforms("horizon", 40.0, 96, 54))
+    small, large = np.abs(a - b).mean(), np.abs(a - c).mean()
+    print(f"mean change: 0.1 s {small:.2e}, 30 s {large:.2e}")
+    assert 0.0 < small < 0.1 * large
+
+
+# ------------------------------------------------------------ interface
+@pytest.mark.parametrize("kernel", ["fast", "reference"])
+@pytest.mark.parametrize("dtype", [np.bool_, np.uint8])
+def test_shade_sky_writes_only_masked_pixels(rng, kernel, dtype):
+    w, h = 64, 36
+    u = uniforms("rolled", 5.0, w, h)
+    full = aurora.render_sky(w, h, u, kernel=kernel)
+    mask = rng.random((h, w)) < 0.6
+    mask[5] = True                  # a full row
+    mask[6] = False                 # an empty row
+    mask[7, ::2] = True             # one-pixel spans
+    mask[7, 1::2] = False
+    out = np.full((h, w, 4), -7.0, np.float32)
+    result = aurora.shade_sky(out, mask.astype(dtype), u, kernel=kernel)
+    assert result is out
+    assert np.all(out[~mask] == -7.0)
+    tol = 0.0 if kernel == "reference" else 1e-6   # vector and scalar lanes may round apart
+    np.testing.assert_allclose(out[mask], full[mask], rtol=0, atol=tol)
+
+
+def test_sky_color_is_the_reference_pixel():
+    w, h = 32, 18
+    u = uniforms("east", 9.0, w, h)
+    ref = aurora.render_sky(w, h, u, kernel="reference")
+    for row, col in [(0, 0), (3, 17), (9, 31), (17, 5)]:
+        rd = aurora.camera_ray(col + 0.5, h - row - 0.5, float(w), float(h), u.cam_fwd,
+                               u.cam_right, u.cam_up, u.tan_half_fov, u.aspect)
+        np.testing.assert_allclose(aurora.sky_color(rd, u), ref[row, col], rtol=0, atol=1e-6)
+
+
+def test_sky_colors_matches_sky_color(rng):
+    u = uniforms("horizon", 17.0)
+    dirs = rng.standard_normal((700, 3))
+    dirs[:50, 1] = rng.uniform(-0.02, 0.02, 50)     # near the horizon
+    dirs *= rng.uniform(0.5, 3.0, (700, 1))         # not unit: normalised inside
+    got = aurora.sky_colors(dirs.reshape(7, 100, 3), u).reshape(700, 4)
+    expected = np.array([aurora.sky_color(tuple(d), u) for d in dirs])
+    assert np.abs(got - expected).max() <= 1e-4
+    assert aurora.sky_colors(np.zeros((0, 3)), u).shape == (0, 4)
+
+
+def test_below_the_horizon_is_the_background_only(rng):
+    u = uniforms("horizon", 5.0)
+    for _ in range(20):
+        d = rng.standard_normal(3)
+        d[1] = -abs(d[1])
+        rd = tuple(d / np.linalg.norm(d))
+        rgba = aurora.sky_color(rd, u)
+        assert rgba == aurora.background(rd) + (1.0,)
+
+
+def test_validation():
+    u = uniforms("horizon", 0.0)
+    with pytest.raises(ValueError):
+        aurora.shade_sky(np.zeros((4, 4, 4), np.float64), None, u)
+    with pytest.raises(ValueError):
+        aurora.shade_sky(np.zeros((4, 4, 3), np.float32), None, u)
+    with pytest.raises(ValueError):
+        aurora.shade_sky(np.zeros((4, 4, 4), np.float32), np.ones((4, 5), bool), u)
+    with pytest.raises(ValueError):
+        aurora.shade_sky(np.zeros((4, 4, 4), np.float32), None, u, kernel="gpu")
+    with pytest.raises(TypeError):
+        aurora.shade_sky(np.zeros((4, 4, 4), np.float32), None, tuple(u))
+    with pytest.raises(ValueError):
+        aurora.render_sky(4, 4, u._replace(time=float("nan")))
+
+
+# ------------------------------------------------------------ algebra and parts
+def test_folded_step_weights_equal_the_avgcol_recurrence(rng):
+    """Sum_j rzt_j * step_w[j] is the paper's avgCol loop times GAIN / 1.5."""
+    step_w = aurora._frame_tables(uniforms("horizon", 0.0))[1].astype(np.float64)
+    for _ in range(5):
+        rzt = rng.uniform(0.0, 0.55, aurora.STEPS)
+        col, avg = np.zeros(4), np.zeros(4)
+        for i in range(aurora.STEPS):
+            col2 = np.append((np.sin(1.0 - np.array([2.15, -0.5, 1.2]) + i * 0.043) * 0.5 + 0.5)
+                             * rzt[i], rzt[i])
+            avg = avg * 0.5 + col2 * 0.5
+            t = min(max(i / 5.0, 0.0), 1.0)
+            col += avg * np.exp2(-i * 0.065 - 2.5) * t * t * (3.0 - 2.0 * t)
+        np.testing.assert_allclose(rzt @ step_w, col * aurora.AURORA_GAIN / 1.5, rtol=1e-6)
+
+
+def test_python_constants_match_the_glsl():
+    src = aurora.glsl()
+    for name in ("SKY_SCALE", "NOISE_SCALE", "NOISE_SPEED", "AURORA_GAIN"):
+        m = re.search(rf"const float {name} = ([0-9.]+);", src)
+        assert m and float(m.group(1)) == getattr(aurora, name), name
+    assert "vec3 horizon = vec3(%.3f, %.3f, %.3f);" % aurora.HORIZON_COLOR in src
+    assert "vec3 zenith = vec3(%.3f, %.3f, %.3f);" % aurora.ZENITH_COLOR in src
+    assert "vec3(%.2f, %.2f, %.2f) * band" % aurora.GLOW_COLOR in src
+
+
+@given(st.floats(-1e4, 1e4))
+def test_tri_is_a_unit_period_triangle_wave(x):
+    v = aurora.tri(x)
+    assert 0.0 <= v <= 0.5
+    assert abs(aurora.tri(x + 1.0) - v) < 1e-9
+    assert abs(aurora.tri(-x) - v) < 1e-9
+
+
+@given(st.floats(-50.0, 50.0), st.floats(-50.0, 50.0), st.floats(0.0, 1e3))
+def test_tri_noise_is_a_clamped_inverse_power(px, py, time):
+    v = aurora.tri_noise_2d((px, py), aurora.NOISE_SPEED, time)
+    assert 0.0 <= v <= 0.55
+
+
+# ------------------------------------------------------------ SIMD
+@pytest.mark.skipif(numba.config.DISABLE_JIT or numba.config.BOUNDSCHECK,
+                    reason="needs the JIT without bounds checks")
+def test_the_march_loop_is_vectorised():
+    """The fast kernel's hot loop compiles to packed float32 code, no libm calls."""
+    fn = aurora._span_march_step
+    opts = {k: v for k, v in fn.targetoptions.items() if k not in ("cache", "nopython")}
+    fresh = numba.njit(**opts)(fn.py_func)      # compiled now, so its assembly exists
+    f32, n = np.float32, 64
+    q = np.ones(n, f32)
+    fresh(np.zeros(4 * n, f32), q, q, f32(0), f32(0), f32(1), (f32(0.1),) * 4, (f32(0.5),) * 10)
+    asm = fresh.inspect_asm(fresh.signatures[0])
+    # the triangle waves' rounding and the octaves' arithmetic on ymm/zmm
+    assert len(re.findall(r"\bvrndscaleps\s+\$\d+, %[yz]mm|\bvroundps\s+\$\d+, %[yz]mm", asm)) >= 30
+    assert len(re.findall(r"\bv(?:fmadd\d+|fmsub\d+|mul|add|sub)ps\s+%[yz]mm", asm)) >= 60
