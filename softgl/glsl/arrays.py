@@ -4,7 +4,8 @@ Each name here is a NumPy ufunc (or generalized ufunc) whose inner loop
 calls the very same nopython function that the shading kernels call, so a
 property test on arrays tests the kernels' arithmetic.  Pass float32
 arrays for GLSL ``highp`` results; float64 arrays give the float64
-specialisation of the same code.
+specialisation of the same code.  Python numbers mixed with float32 arrays
+count as float32 (``mix(x32, y32, 0.5)`` stays float32), as in NumPy.
 
 Conventions:
 
@@ -26,24 +27,73 @@ import numpy as np
 from . import common, exponential, geometric, matrix, trig
 
 
-def _ufunc(fn, nargs):
-    # The ufunc's inner loop is a closure over the kernel: Numba freezes the
-    # captured dispatcher as a constant, so the loop calls the same
-    # compiled function.
+def array_form(fn, nargs, *, module="softgl.glsl", returns=None):
+    """The NumPy form of a scalar kernel ``fn`` of ``nargs`` (1 to 4) arguments.
+
+    A ufunc whose loops call ``fn`` itself: the loop body is a closure over
+    the kernel, which Numba freezes as a constant, so arrays run the same
+    compiled code as the shading kernels.  It has exactly two loops, float32
+    then float64, compiled together on the first call: float32 inputs always
+    take the float32 loop (a lazily compiled ufunc would reuse a float64
+    loop compiled first, by a safe cast, and silently leave highp), other
+    inputs are cast to float64.  Python numbers count as float32 next to
+    float32 arrays.  ``returns`` names the result type when it is not the
+    argument type (``"boolean"`` for a predicate).  The returned function
+    takes the ufunc's keyword arguments (``out=``, ``where=``); the ufunc
+    itself is its ``.ufunc`` attribute.
+    """
     if nargs == 1:
-        def body(x):
-            return fn(x)
+        def body(a):
+            return fn(a)
     elif nargs == 2:
-        def body(x, y):
-            return fn(x, y)
+        def body(a, b):
+            return fn(a, b)
+    elif nargs == 3:
+        def body(a, b, c):
+            return fn(a, b, c)
+    elif nargs == 4:
+        def body(a, b, c, d):
+            return fn(a, b, c, d)
     else:
-        def body(x, y, z):
-            return fn(x, y, z)
+        raise ValueError(f"array_form: 1 to 4 arguments, got {nargs}")
     body.__name__ = fn.__name__
     uf = numba.vectorize(nopython=True)(body)
-    uf.__doc__ = (f"NumPy ufunc form of :func:`softgl.glsl.{fn.__name__}`.\n\n"
-                  + (fn.__doc__ or ""))
-    return uf
+    signatures = [f"{returns or t}({', '.join([t] * nargs)})" for t in ("float32", "float64")]
+
+    def call(*args, **kwargs):
+        if not uf.types:
+            for sig in signatures:      # float32 first: NumPy takes the first loop that fits
+                uf.add(sig)
+        return uf(*_weak_scalars(args), **kwargs)
+
+    call.__name__ = call.__qualname__ = fn.__name__
+    call.ufunc = uf
+    call.__doc__ = (f"NumPy ufunc form of :func:`{module}.{fn.__name__}` "
+                    "(the ufunc itself is ``.ufunc``).\n\n" + (fn.__doc__ or ""))
+    return call
+
+
+def _ufunc(fn, nargs):
+    return array_form(fn, nargs)
+
+
+def _is_weak(x):
+    # A Python number: it takes the dtype of the arrays it meets, as in
+    # NumPy's own promotion (NEP 50), so float32 arrays stay float32.
+    return isinstance(x, (bool, int, float)) and not isinstance(x, np.generic)
+
+
+def _weak_scalars(args):
+    """Python numbers as float32 when every array (or NumPy scalar) argument is float32.
+
+    Numba's dynamic ufuncs type a Python float as float64, which would
+    silently turn ``mix(x32, y32, 0.5)`` into a float64 computation.
+    """
+    strong = [a for a in args if not _is_weak(a)]
+    if strong and all(np.asarray(a).dtype == np.float32 for a in strong):
+        # 0-d arrays too: Numba's dynamic ufuncs type them as float64
+        return [np.float32(a) if _is_weak(a) or np.ndim(a) == 0 else a for a in args]
+    return args
 
 
 abs = _ufunc(common.abs, 1)
@@ -95,12 +145,37 @@ def _width(name, *arrays):
 
 
 def _floats(*xs):
-    """As arrays of one float dtype (float32 only if every input is float32)."""
-    arrays = [np.asarray(x) for x in xs]
-    dtype = np.result_type(*arrays, np.float32)
-    if dtype != np.float32:
+    """As arrays of one float dtype: float32 if every array input is float32, else float64.
+
+    Python numbers do not count (they take the arrays' dtype), so
+    ``refract(I32, N32, 0.75)`` computes in float32.
+    """
+    strong = [np.asarray(x) for x in xs if not _is_weak(x)]
+    if strong and all(a.dtype == np.float32 for a in strong):
+        dtype = np.float32
+    else:
         dtype = np.float64
-    return [np.ascontiguousarray(a, dtype=dtype) for a in arrays]
+    # asarray(order='C'), not ascontiguousarray, which turns a 0-d eta into shape (1,)
+    return [np.asarray(x, dtype=dtype, order="C") for x in xs]
+
+
+def both_precisions(gufunc, ndims):
+    """Compile a dynamic gufunc's float32 loop, then its float64 loop, once.
+
+    ``ndims`` gives each argument's core rank, output included (a ``()``
+    output is passed as a 1-element array, rank 1).  Compiled lazily, a
+    gufunc called with float64 first would serve later float32 calls from
+    that float64 loop (NumPy casts the inputs up and the result down), so
+    float32 work would silently run in float64.  Returns the gufunc.
+    """
+    if getattr(gufunc, "_softgl_both", False):
+        return gufunc
+    for t in ("float32", "float64"):
+        args = ", ".join(t + ("[" + ", ".join([":"] * k) + "]" if k else "") for k in ndims)
+        gufunc.add(f"void({args})")
+    gufunc.build_ufunc()
+    gufunc._softgl_both = True
+    return gufunc
 
 
 def _out(loop_args, core, dtype):
@@ -213,7 +288,7 @@ def dot(x, y):
     x, y = _floats(x, y)
     _width("dot", x, y)
     out = _out((x.shape[:-1], y.shape[:-1]), (), x.dtype)
-    _dot(x, y, out)
+    both_precisions(_dot, (1, 1, 1))(x, y, out)
     return out
 
 
@@ -222,7 +297,7 @@ def length(x):
     (x,) = _floats(x)
     _width("length", x)
     out = _out((x.shape[:-1],), (), x.dtype)
-    _length(x, out)
+    both_precisions(_length, (1, 1))(x, out)
     return out
 
 
@@ -231,7 +306,7 @@ def distance(p0, p1):
     p0, p1 = _floats(p0, p1)
     _width("distance", p0, p1)
     out = _out((p0.shape[:-1], p1.shape[:-1]), (), p0.dtype)
-    _distance(p0, p1, out)
+    both_precisions(_distance, (1, 1, 1))(p0, p1, out)
     return out
 
 
@@ -240,7 +315,7 @@ def normalize(x):
     (x,) = _floats(x)
     _width("normalize", x)
     out = np.empty_like(x)
-    _normalize(x, out)
+    both_precisions(_normalize, (1, 1))(x, out)
     return out
 
 
@@ -250,7 +325,7 @@ def cross(x, y):
     if _width("cross", x, y) != 3:
         raise ValueError(f"cross: expected (..., 3) arrays, got {x.shape} and {y.shape}")
     out = _out((x.shape[:-1], y.shape[:-1]), (3,), x.dtype)
-    _cross(x, y, out)
+    both_precisions(_cross, (1, 1, 1))(x, y, out)
     return out
 
 
@@ -259,7 +334,7 @@ def reflect(I, N):
     I, N = _floats(I, N)
     _width("reflect", I, N)
     out = _out((I.shape[:-1], N.shape[:-1]), I.shape[-1:], I.dtype)
-    _reflect(I, N, out)
+    both_precisions(_reflect, (1, 1, 1))(I, N, out)
     return out
 
 
@@ -268,7 +343,7 @@ def refract(I, N, eta):
     I, N, eta = _floats(I, N, eta)
     _width("refract", I, N)
     out = _out((I.shape[:-1], N.shape[:-1], eta.shape), I.shape[-1:], I.dtype)
-    _refract(I, N, eta, out)
+    both_precisions(_refract, (1, 1, 0, 1))(I, N, eta, out)
     return out
 
 
@@ -277,7 +352,7 @@ def faceforward(N, I, Nref):
     N, I, Nref = _floats(N, I, Nref)
     _width("faceforward", N, I, Nref)
     out = _out((N.shape[:-1], I.shape[:-1], Nref.shape[:-1]), N.shape[-1:], N.dtype)
-    _faceforward(N, I, Nref, out)
+    both_precisions(_faceforward, (1, 1, 1, 1))(N, I, Nref, out)
     return out
 
 
@@ -330,7 +405,7 @@ def mat_mul_vec(m, v):
     m, v = _floats(m, v)
     _check_mat("mat_mul_vec", m, v)
     out = _out((m.shape[:-2], v.shape[:-1]), v.shape[-1:], v.dtype)
-    _mat_mul_vec(m, v, out)
+    both_precisions(_mat_mul_vec, (2, 1, 1))(m, v, out)
     return out
 
 
@@ -339,7 +414,7 @@ def vec_mul_mat(v, m):
     v, m = _floats(v, m)
     _check_mat("vec_mul_mat", m, v)
     out = _out((m.shape[:-2], v.shape[:-1]), v.shape[-1:], v.dtype)
-    _vec_mul_mat(v, m, out)
+    both_precisions(_vec_mul_mat, (1, 2, 1))(v, m, out)
     return out
 
 

@@ -11,7 +11,7 @@ import math
 
 import numpy as np
 
-from .._jit import kernel
+from .._jit import exact_kernel, kernel
 
 _ONE = np.float32(1.0)
 
@@ -22,9 +22,17 @@ def sqrt(x):
     return np.sqrt(x)
 
 
-@kernel
+@exact_kernel
 def inversesqrt(x):
-    """GLSL ``inversesqrt(x)`` (§8.2): ``1 / sqrt(x)``; +inf at 0, NaN for x < 0."""
+    """GLSL ``inversesqrt(x)`` (§8.2): ``1 / sqrt(x)``; +inf at 0, NaN for x < 0.
+
+    Compiled without fast-math: with it LLVM replaces ``1 / sqrt(x)`` by the
+    hardware reciprocal-square-root estimate and one Newton step, which is
+    off by up to 3.5 ulp, past the 2 ulp GLSL allows.  Here the square root
+    and the division are each correctly rounded (at most 1.5 ulp together).
+    The fast-math flags are per instruction, so the bound holds where the
+    function is inlined into a fast-math kernel too.
+    """
     return _ONE / np.sqrt(x)
 
 
