@@ -49,3 +49,19 @@ def exact_kernel(fn=None, **overrides):
     if fn is None:
         return njit(**opts)
     return njit(**opts)(fn)
+
+
+def shader_kernel(fn=None, *, exact=False, **overrides):
+    """A nopython function that takes a user's shader function as an argument.
+
+    Not cached on disk: Numba compiles such a kernel anew for every
+    function object in every process, so a cache entry could never be
+    loaded again and would only grow the cache.  ``exact=True`` turns
+    fast-math off as :func:`exact_kernel` does.
+    """
+    opts = dict(_COMMON, cache=False, **overrides)
+    if exact:
+        opts["fastmath"] = False
+    if fn is None:
+        return njit(**opts)
+    return njit(**opts)(fn)

@@ -208,3 +208,180 @@ class GLReference:
             if depth_att is not None:
                 depth_att.release()
             prog.release()
+
+    # ------------------------------------------- more state (added methods)
+    def _vertex_array(self, prog, attributes, indices, buffers):
+        """A VAO of float32 attributes and uint32 indices; new buffers go to ``buffers``."""
+        content = []
+        for name, arr in attributes.items():
+            a = np.ascontiguousarray(arr, dtype=np.float32)
+            if a.ndim == 1:
+                a = a[:, None]
+            if name not in prog:
+                continue
+            buf = self.ctx.buffer(a.tobytes())
+            buffers.append(buf)
+            content.append((buf, f"{a.shape[1]}f", name))
+        ibo = None
+        if indices is not None:
+            ibo = self.ctx.buffer(np.ascontiguousarray(indices, dtype=np.uint32).tobytes())
+            buffers.append(ibo)
+        return self.ctx.vertex_array(prog, content, index_buffer=ibo, index_element_size=4)
+
+    def texture_levels(self, levels, *, filter="trilinear", wrap="repeat"):
+        """A float texture with every mip level given: ``levels[0]`` is the base.
+
+        Each level is an (H, W, C) float32 image, row 0 at the top, of the
+        size GL expects (``max(1, size >> l)``).  Lets a test colour each
+        level differently to see which level the sampler picked.
+        """
+        import moderngl
+
+        imgs = [np.asarray(im, dtype=np.float32) for im in levels]
+        imgs = [im[:, :, None] if im.ndim == 2 else im for im in imgs]
+        h, w, c = imgs[0].shape
+        tex = self.ctx.texture((w, h), c, np.ascontiguousarray(imgs[0][::-1]).tobytes(), dtype="f4")
+        tex.build_mipmaps(0, len(imgs) - 1)    # allocates the levels; overwritten below
+        for lvl, im in enumerate(imgs[1:], start=1):
+            tex.write(np.ascontiguousarray(im[::-1]).tobytes(), level=lvl)
+        filters = {
+            "nearest": (moderngl.NEAREST, moderngl.NEAREST),
+            "linear": (moderngl.LINEAR, moderngl.LINEAR),
+            "trilinear": (moderngl.LINEAR_MIPMAP_LINEAR, moderngl.LINEAR),
+            "linear_mipmap_linear": (moderngl.LINEAR_MIPMAP_LINEAR, moderngl.LINEAR),
+            "nearest_mipmap_nearest": (moderngl.NEAREST_MIPMAP_NEAREST, moderngl.NEAREST),
+            "linear_mipmap_nearest": (moderngl.LINEAR_MIPMAP_NEAREST, moderngl.LINEAR),
+            "nearest_mipmap_linear": (moderngl.NEAREST_MIPMAP_LINEAR, moderngl.NEAREST),
+        }
+        tex.filter = filters[filter]
+        repeat = {"repeat": True, "clamp_to_edge": False}
+        if wrap not in repeat:
+            raise ValueError(f"wrap must be one of {sorted(repeat)}, got {wrap!r}")
+        tex.repeat_x = tex.repeat_y = repeat[wrap]
+        return tex
+
+    def texture_cube(self, faces, *, filter="linear"):
+        """A float cube map from six (S, S, C) faces in GL order +X, -X, +Y, -Y, +Z, -Z.
+
+        Faces are uploaded as given, row 0 first: in GL's cube-map
+        convention (OpenGL 4.6 Table 8.19) row 0 of a face is t = 0, which
+        is the top of the face seen from the centre of the cube for the four
+        side faces.  Edges are clamped (no seamless filtering).
+        """
+        import moderngl
+
+        f = np.asarray(faces, dtype=np.float32)
+        if f.ndim == 3:
+            f = f[..., None]
+        _, s, _, c = f.shape
+        tex = self.ctx.texture_cube((s, s), c, np.ascontiguousarray(f).tobytes(), dtype="f4")
+        filters = {"nearest": (moderngl.NEAREST, moderngl.NEAREST),
+                   "linear": (moderngl.LINEAR, moderngl.LINEAR)}
+        tex.filter = filters[filter]
+        return tex
+
+    def set_seamless_cube_maps(self, enabled: bool):
+        """Turn GL_TEXTURE_CUBE_MAP_SEAMLESS on or off (moderngl turns it on).
+
+        softgl's cube maps filter each face on its own (GL's default without
+        seamless filtering); tests compare with it off.
+        """
+        seamless = 0x884F  # GL_TEXTURE_CUBE_MAP_SEAMLESS
+        if enabled:
+            self.ctx.enable_direct(seamless)
+        else:
+            self.ctx.disable_direct(seamless)
+
+    def render_mesh_blended(self, vertex_src, fragment_src, size, attributes, indices=None, *,
+                            blend=None, uniforms=None, textures=None, depth_test=False,
+                            depth_func="<", cull_back=False, clear=(0.0, 0.0, 0.0, 0.0)):
+        """Like :meth:`render_mesh`, with blending and a depth function to choose.
+
+        ``blend``: None, ``"alpha"`` (SRC_ALPHA, ONE_MINUS_SRC_ALPHA on all
+        channels) or ``"additive"`` (ONE, ONE).  Returns the colour image.
+        """
+        import moderngl
+
+        prog = self.program(vertex_src, fragment_src)
+        fbo, color, depth_att = self._target(size, depth=True)
+        buffers = []
+        try:
+            fbo.use()
+            self.ctx.viewport = (0, 0) + tuple(size)
+            fbo.clear(*clear, depth=1.0)
+            if blend is None:
+                self.ctx.disable(self.ctx.BLEND)
+            else:
+                self.ctx.enable(self.ctx.BLEND)
+                self.ctx.blend_equation = moderngl.FUNC_ADD
+                self.ctx.blend_func = {"alpha": (moderngl.SRC_ALPHA, moderngl.ONE_MINUS_SRC_ALPHA),
+                                       "additive": (moderngl.ONE, moderngl.ONE)}[blend]
+            if depth_test:
+                self.ctx.enable(self.ctx.DEPTH_TEST)
+                self.ctx.depth_func = depth_func
+            else:
+                self.ctx.disable(self.ctx.DEPTH_TEST)
+            if cull_back:
+                self.ctx.enable(self.ctx.CULL_FACE)
+                self.ctx.front_face = "ccw"
+                self.ctx.cull_face = "back"
+            else:
+                self.ctx.disable(self.ctx.CULL_FACE)
+            self._set_uniforms(prog, uniforms)
+            self._bind_textures(prog, textures)
+            vao = self._vertex_array(prog, attributes, indices, buffers)
+            vao.render(mode=self.ctx.TRIANGLES)
+            self.ctx.finish()
+            return self._read(color, size)
+        finally:
+            self.ctx.disable(self.ctx.BLEND)
+            for b in buffers:
+                b.release()
+            fbo.release()
+            color.release()
+            depth_att.release()
+            prog.release()
+
+    def time_mesh(self, vertex_src, fragment_src, size, attributes, indices=None, *,
+                  repeats=5, depth_test=True, uniforms=None, vertices=None):
+        """Best wall time in seconds of clear + draw + glFinish, resources made once.
+
+        For benchmarks: uploads, compilation and readback are outside the
+        timed region, so the number is llvmpipe's rasterization and shading.
+        With no attributes (a full-screen pass from ``FULLSCREEN_VERTEX``)
+        give ``vertices=3``.
+        """
+        import time
+
+        prog = self.program(vertex_src, fragment_src)
+        fbo, color, depth_att = self._target(size, depth=True)
+        buffers = []
+        try:
+            fbo.use()
+            self.ctx.viewport = (0, 0) + tuple(size)
+            self.ctx.disable(self.ctx.BLEND | self.ctx.CULL_FACE)
+            if depth_test:
+                self.ctx.enable(self.ctx.DEPTH_TEST)
+                self.ctx.depth_func = "<"
+            else:
+                self.ctx.disable(self.ctx.DEPTH_TEST)
+            self._set_uniforms(prog, uniforms)
+            vao = self._vertex_array(prog, attributes, indices, buffers)
+            best = float("inf")
+            for _ in range(max(1, repeats) + 1):  # the first run warms up
+                t0 = time.perf_counter()
+                fbo.clear(0.0, 0.0, 0.0, 0.0, depth=1.0)
+                if vertices is None:
+                    vao.render(mode=self.ctx.TRIANGLES)
+                else:
+                    vao.render(mode=self.ctx.TRIANGLES, vertices=vertices)
+                self.ctx.finish()
+                best = min(best, time.perf_counter() - t0)
+            return best
+        finally:
+            for b in buffers:
+                b.release()
+            fbo.release()
+            color.release()
+            depth_att.release()
+            prog.release()

@@ -1,0 +1,93 @@
+"""Framebuffers: an RGBA float32 colour attachment and a float32 depth attachment.
+
+A :class:`Framebuffer` is what a pass renders into (GL's FBO with an
+RGBA32F colour texture and a depth texture, three.js's
+``WebGLRenderTarget``).  Conventions:
+
+* ``color`` is (H, W, 4) float32, **linear**, row 0 at the **top**; GL's
+  bottom-left window origin is handled by the rasterizer's viewport
+  transform, so array pixel (r, c) is ``gl_FragCoord.xy = (c + 0.5,
+  H - r - 0.5)``.  Values are not clamped (a float target).
+* ``depth`` is (H, W) float32 window depth in [0, 1], cleared to 1.0.
+* :meth:`read` returns a float copy, :meth:`read_u8` 8-bit RGBA, top row
+  first, clamped to [0, 1] and rounded to nearest; the colour space is the
+  data's own (linear values written as they are) unless ``srgb=True``
+  applies the sRGB transfer function on the way out.
+* :meth:`color_texture` makes a :class:`softgl.texture.Texture2D` that
+  samples the colour attachment (render-to-texture): like a GL texture
+  attached to an FBO it *is* the attachment, not a copy, so it sees what
+  later draws write; ``uv = gl_FragCoord.xy / resolution`` lands on the
+  same pixel as in GL.  (With ``mipmaps=True`` the levels are built from
+  the attachment at that moment: call it again after re-rendering, as one
+  calls glGenerateMipmap.)
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from . import config
+
+
+class Framebuffer:
+    """Colour (H, W, 4) float32 and optional depth (H, W) float32 attachments."""
+
+    def __init__(self, width: int, height: int, depth: bool = True):
+        try:
+            w, h = int(width), int(height)
+        except (TypeError, ValueError):
+            raise ValueError(f"Framebuffer size must be integers, got {width!r} x {height!r}") from None
+        if w != width or h != height or not (1 <= w <= config.MAX_FRAMEBUFFER_SIZE) \
+                or not (1 <= h <= config.MAX_FRAMEBUFFER_SIZE):
+            raise ValueError(f"Framebuffer size must be integers in [1, {config.MAX_FRAMEBUFFER_SIZE}], "
+                             f"got {width!r} x {height!r}")
+        self.width = w
+        self.height = h
+        self.color = np.zeros((h, w, 4), np.float32)
+        self.depth = np.ones((h, w), np.float32) if depth else None
+
+    @property
+    def shape(self):
+        return (self.height, self.width)
+
+    @property
+    def resolution(self):
+        """(width, height) as GLSL's ``resolution`` uniform usually holds it."""
+        return (float(self.width), float(self.height))
+
+    def clear(self, color=(0.0, 0.0, 0.0, 0.0), depth: float | None = 1.0):
+        """glClear: fill colour with ``color`` (RGBA) and depth with ``depth`` (None keeps it)."""
+        c = np.asarray(color, dtype=np.float32).reshape(-1)
+        if c.shape != (4,):
+            raise ValueError(f"clear color must be 4 numbers (RGBA), got {color!r}")
+        self.color[...] = c
+        if self.depth is not None and depth is not None:
+            self.depth.fill(depth)
+
+    def read(self) -> np.ndarray:
+        """The colour attachment as a (H, W, 4) float32 copy, top row first."""
+        return self.color.copy()
+
+    def read_u8(self, srgb: bool = False) -> np.ndarray:
+        """The colour attachment as (H, W, 4) uint8, top row first.
+
+        Clamped to [0, 1] and rounded to nearest (GL's float-to-unorm8
+        conversion); ``srgb=True`` encodes linear values with the sRGB curve
+        first (alpha stays linear).  NaN becomes 0.
+        """
+        from .image import srgb_encode
+
+        x = np.nan_to_num(self.color.astype(np.float64), nan=0.0, posinf=1.0, neginf=0.0)
+        x = np.clip(x, 0.0, 1.0)
+        if srgb:
+            x[..., :3] = srgb_encode(x[..., :3])
+        return np.floor(x * 255.0 + 0.5).astype(np.uint8)
+
+    def color_texture(self, filter="linear", wrap="clamp_to_edge", mipmaps=False):
+        """A Texture2D over the colour attachment (render-to-texture); see the module docstring."""
+        from .texture import Texture2D
+
+        return Texture2D(self.color, filter=filter, wrap=wrap, mipmaps=mipmaps, _share=not mipmaps)
+
+    def __repr__(self):
+        return f"Framebuffer({self.width}, {self.height}, depth={self.depth is not None})"

@@ -1,0 +1,110 @@
+"""Image output: float images to 8 bits, and files written atomically.
+
+softgl's images are (H, W, C) float32 with row 0 at the top.  The shaders
+write display values, as the paper's WebGL canvas shows them: 8-bit output
+clamps to [0, 1] and rounds to nearest, with no transfer curve unless
+``srgb=True`` asks for the sRGB encoding of linear data.
+
+Every file is written to a temporary name in the destination folder and
+renamed into place, so an interrupted write never leaves a partial file
+under the final name.
+"""
+
+from __future__ import annotations
+
+import os
+import tempfile
+from contextlib import contextmanager
+
+import numpy as np
+
+IMAGE_SUFFIXES = (".png", ".jpg", ".jpeg", ".bmp", ".tif", ".tiff", ".webp")
+
+
+def _check_image(img, name="image"):
+    a = np.asarray(img)
+    if a.ndim == 2:
+        a = a[:, :, None]
+    if a.ndim != 3 or a.shape[2] not in (1, 3, 4) or a.shape[0] == 0 or a.shape[1] == 0:
+        raise ValueError(f"{name}: expected an (H, W), (H, W, 1), (H, W, 3) or (H, W, 4) array, "
+                         f"got shape {np.shape(img)}")
+    return a
+
+
+def srgb_encode(linear: np.ndarray) -> np.ndarray:
+    """The sRGB transfer function (IEC 61966-2-1) of linear values in [0, 1]."""
+    x = np.clip(np.asarray(linear, dtype=np.float64), 0.0, 1.0)
+    return np.where(x <= 0.0031308, 12.92 * x, 1.055 * np.power(x, 1.0 / 2.4) - 0.055)
+
+
+def to_uint8(img, *, srgb: bool = False) -> np.ndarray:
+    """An (H, W, C) float image as uint8: clamp to [0, 1], optional sRGB, round to nearest.
+
+    NaN becomes 0.  Integer images are returned unchanged if already uint8.
+    """
+    a = _check_image(img)
+    if a.dtype == np.uint8:
+        return a.copy()
+    x = np.nan_to_num(np.asarray(a, dtype=np.float64), nan=0.0, posinf=1.0, neginf=0.0)
+    x = srgb_encode(x) if srgb else np.clip(x, 0.0, 1.0)
+    return np.floor(x * 255.0 + 0.5).astype(np.uint8)
+
+
+@contextmanager
+def atomic_path(path: str | os.PathLike):
+    """Yield a temporary path next to ``path``; rename it into place on success.
+
+    On any error (or KeyboardInterrupt) the temporary file is removed and
+    ``path`` is left as it was.
+    """
+    path = os.fspath(path)
+    folder = os.path.dirname(os.path.abspath(path))
+    if not os.path.isdir(folder):
+        raise ValueError(f"output folder does not exist: {folder!r}")
+    if not os.access(folder, os.W_OK):
+        raise ValueError(f"output folder is not writable: {folder!r}")
+    base, ext = os.path.splitext(os.path.basename(path))
+    fd, tmp = tempfile.mkstemp(prefix=f".{base}.", suffix=f".partial{ext}", dir=folder)
+    os.close(fd)
+    try:
+        yield tmp
+        os.replace(tmp, path)
+    except BaseException:
+        try:
+            os.unlink(tmp)
+        except FileNotFoundError:
+            pass
+        raise
+
+
+def save_image(path: str | os.PathLike, img, *, srgb: bool = False) -> str:
+    """Write an image atomically: ``.npy`` keeps the float data, else 8-bit via Pillow.
+
+    Returns the path written.
+    """
+    from PIL import Image
+
+    path = os.fspath(path)
+    ext = os.path.splitext(path)[1].lower()
+    a = _check_image(img)
+    if ext == ".npy":
+        with atomic_path(path) as tmp:
+            with open(tmp, "wb") as f:
+                np.save(f, np.asarray(img))
+        return path
+    if ext not in IMAGE_SUFFIXES:
+        raise ValueError(f"unsupported image file type {ext or '(none)'!r} for {path!r}; "
+                         f"use one of {', '.join(IMAGE_SUFFIXES + ('.npy',))}")
+    u8 = to_uint8(a, srgb=srgb)
+    if u8.shape[2] == 1:
+        pil = Image.fromarray(u8[:, :, 0], "L")
+    elif u8.shape[2] == 3:
+        pil = Image.fromarray(u8, "RGB")
+    else:
+        pil = Image.fromarray(u8, "RGBA")
+        if ext in (".jpg", ".jpeg", ".bmp"):
+            pil = pil.convert("RGB")
+    fmt = {".jpg": "JPEG", ".jpeg": "JPEG", ".tif": "TIFF", ".tiff": "TIFF"}.get(ext, ext[1:].upper())
+    with atomic_path(path) as tmp:
+        pil.save(tmp, format=fmt)
+    return path

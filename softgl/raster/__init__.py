@@ -1,0 +1,256 @@
+"""The rasterizer: clip-space triangles to pixels, and the shading paths on top.
+
+Pipeline (each stage its own module, as llvmpipe splits setup / scene / rast)::
+
+    vertex stage (yours)      pos_clip (N, 4) float32, varyings (N, V) float32
+      -> setup.py             outcodes, homogeneous clipping (six frustum
+                              planes), perspective divide, viewport, fixed-point
+                              snap, facing and culling, edge equations with the
+                              fill rule, depth plane   -> "pieces"
+      -> binning.py           pieces into 64x64 screen tiles (CSR arrays)
+      -> tile.py              prange over tiles: exact early-z reject per tile,
+                              exact int64 row spans, vectorised float32 depth
+                              test, write the visibility buffer
+      -> interp.py / your     perspective-correct barycentrics recomputed per
+         fragment kernel      pixel from the triangle's homogeneous edge
+                              functions; interpolate varyings; shade
+
+The choice: a **visibility buffer** (deferred shading).  :func:`rasterize`
+never sees a shader.  It writes, per pixel, the id of the nearest triangle
+and its depth into a :class:`VisibilityBuffer`; each scene shader is then a
+module-level, fixed-signature, disk-cached kernel that shades only the
+pixels whose id falls in its mesh's range (``id_base`` separates meshes:
+terrain, then water, into one buffer), once per pixel, with no overdraw,
+and with analytic derivatives for mipmapping from :func:`triangle_setup`.
+This keeps the raster kernel generic and cached, and makes the expensive
+part (shading) proportional to the visible pixels.  Forward shading with
+blending (:func:`draw`) and full-screen passes (:func:`shade_fullscreen`)
+sit on the same setup and bins for passes that need them.
+
+Conventions (the ones in ``docs/conventions.md``, made precise here):
+
+* Clip space is GL's; ``x_ndc = x / w``; the viewport is the whole target:
+  ``x_win = (x_ndc + 1) W / 2``, ``y_win = (y_ndc + 1) H / 2`` with **y up**
+  (GL window coordinates), ``z_win = (z_ndc + 1) / 2``.  Array row ``r`` is
+  window row ``H - 1 - r``: the only place the two origins meet.
+* Pixel centres are at half-integers: array pixel (r, c) has
+  ``gl_FragCoord.xy = (c + 0.5, H - r - 0.5)``.
+* Vertices are snapped to 1/256 pixel (``config.SUBPIXEL_BITS``); edge
+  functions are exact int64, so triangles that share an edge are watertight:
+  no pixel drawn twice, none missed.
+* Fill rule: a pixel centre on an edge belongs to the triangle if the edge
+  is a left edge, or a horizontal edge with the triangle above it in window
+  coordinates (y up) — the rule Mesa's llvmpipe applies to GL framebuffers
+  (D3D's top-left rule with y counted from GL's bottom row); coverage agrees
+  with llvmpipe pixel for pixel.
+* Front faces are counter-clockwise in window coordinates (y up);
+  ``cull_back=True`` drops clockwise ones.
+* Clipping: triangles that cross the frustum are clipped in homogeneous
+  coordinates against all six planes (near ``z >= -w`` and far ``z <= w``
+  included), the way Mesa's draw module does it, so nothing is dropped
+  whole, nothing is projected through ``w <= 0``, and huge coordinates
+  cannot overflow (full clipping, no guard band).
+* Depth is GL's window depth in [0, 1], linear in window coordinates
+  (``gl_FragCoord.z``), stored float32; tests ``"less"`` (default),
+  ``"lequal"`` and ``"always"``; ``depth_write=False`` tests without
+  writing.  Interpolation of varyings is perspective-correct.
+* Pieces of a tile are drawn in submission order, tiles in parallel with
+  ``prange`` and no shared writes: images are bit-identical for any number
+  of threads.
+
+Why the choices (measured, ``benchmarks/bench_raster.py``): the setup is a
+fixed-point, per-triangle pass with no allocation for unclipped triangles
+(one slot per triangle; clipped ones, rare, get their own slots); binning
+is two serial CSR walks (a few ns per piece, deterministic); the tile
+kernel computes exact spans per row instead of testing every pixel of the
+bounding box against three edges, skips pieces that cannot pass the depth
+test anywhere in the tile, and runs the per-pixel depth test as a
+vectorised float32 loop.  Everything that decides coverage or depth is an
+``exact_kernel`` (no fast-math), so the slow bbox-scan twin in
+:mod:`softgl.raster.reference` agrees with it to the bit.
+
+Using it (a sketch of a deferred pass)::
+
+    pos_clip = transform.to_clip(proj @ view, positions)       # vertex stage
+    vis = VisibilityBuffer(W, H)
+    rasterize(vis, pos_clip, indices, cull_back=True)           # terrain: ids 0..T-1
+    rasterize(vis, water_clip, water_idx, id_base=len(indices))  # water: ids T..
+    setup = triangle_setup(pos_clip, indices, W, H)
+    # in your kernel, for a pixel (r, c) with 0 <= t = vis.tri_id[r, c] < T:
+    #   x, y = pixel_center(r, c, H)
+    #   b0, b1, b2 = barycentrics(setup, t, x, y)
+    #   uv = b0 * uv_v[i0] + b1 * uv_v[i1] + b2 * uv_v[i2]      (i = indices[t])
+
+Public API: :class:`VisibilityBuffer`, :func:`rasterize`,
+:func:`triangle_setup`, :func:`barycentrics`,
+:func:`barycentric_derivatives`, :func:`window_depth`,
+:func:`pixel_center`, :func:`interpolate`, :func:`draw`,
+:func:`shade_fullscreen`.
+"""
+
+from __future__ import annotations
+
+from collections import namedtuple
+
+import numba
+import numpy as np
+
+from .. import config
+from .binning import bin_pieces
+from .setup import (
+    MAX_PIECES, STATUS_CLIP, STATUS_ONE, _count_may_clip, _project_vertices, _setup_clipped,
+    _setup_unclipped,
+)
+from .tile import DEPTH_FUNCS, raster_tiles, tile_order
+
+RasterStats = namedtuple("RasterStats", "triangles pieces bin_entries")
+RasterStats.__doc__ = ("What :func:`rasterize` did: input triangles, pieces after clipping "
+                       "and culling, tile-bin entries.")
+
+Pieces = namedtuple("Pieces", "edges bbox zplane ids tile_start tile_items ntx nty count")
+
+
+class VisibilityBuffer:
+    """Per-pixel id of the nearest triangle and its depth.
+
+    ``tri_id`` (H, W) int32, -1 where nothing was drawn; ``depth`` (H, W)
+    float32 window depth in [0, 1], cleared to 1.0.  Row 0 is the top row.
+    """
+
+    def __init__(self, width: int, height: int):
+        width, height = _check_size(width, height)
+        self.width = width
+        self.height = height
+        self.tri_id = np.full((height, width), -1, np.int32)
+        self.depth = np.ones((height, width), np.float32)
+
+    @property
+    def shape(self):
+        return (self.height, self.width)
+
+    def clear(self, depth: float = 1.0):
+        """Forget every triangle and reset depth (GL's glClear of both)."""
+        self.tri_id.fill(-1)
+        self.depth.fill(depth)
+
+    def __repr__(self):
+        return f"VisibilityBuffer({self.width}, {self.height})"
+
+
+def _check_size(width, height):
+    try:
+        w = int(width)
+        h = int(height)
+    except (TypeError, ValueError):
+        raise ValueError(f"size must be integers, got {width!r} x {height!r}") from None
+    if w != width or h != height or not (1 <= w <= config.MAX_FRAMEBUFFER_SIZE) \
+            or not (1 <= h <= config.MAX_FRAMEBUFFER_SIZE):
+        raise ValueError(f"size must be integers in [1, {config.MAX_FRAMEBUFFER_SIZE}], "
+                         f"got {width!r} x {height!r}")
+    return w, h
+
+
+def _check_geometry(pos_clip, indices):
+    """Validate (N, 4) float32 positions and (T, 3) int32 indices; return contiguous arrays."""
+    if not isinstance(pos_clip, np.ndarray) or pos_clip.ndim != 2 or pos_clip.shape[1] != 4:
+        raise ValueError(f"pos_clip must be an (N, 4) array, got shape {np.shape(pos_clip)}")
+    if pos_clip.dtype != np.float32:
+        raise ValueError(f"pos_clip must be float32, got {pos_clip.dtype}")
+    if not isinstance(indices, np.ndarray) or indices.ndim != 2 or indices.shape[1] != 3:
+        raise ValueError(f"indices must be a (T, 3) array, got shape {np.shape(indices)}")
+    if indices.dtype != np.int32:
+        raise ValueError(f"indices must be int32, got {indices.dtype}")
+    if indices.size:
+        lo = int(indices.min())
+        hi = int(indices.max())
+        if lo < 0 or hi >= pos_clip.shape[0]:
+            raise ValueError(f"indices must lie in [0, {pos_clip.shape[0]}), got [{lo}, {hi}]")
+    return np.ascontiguousarray(pos_clip), np.ascontiguousarray(indices)
+
+
+def _prepare(pos_clip, indices, width, height, cull_back, tile=config.TILE_SIZE):
+    """Setup and binning shared by every drawing path: returns :data:`Pieces`."""
+    n = pos_clip.shape[0]
+    t = indices.shape[0]
+    code = np.empty(n, np.int64)
+    fix = np.empty((n, 2), np.int64)
+    win = np.empty((n, 3), np.float64)
+    if n:
+        _project_vertices(pos_clip, width, height, code, fix, win)
+    # Pass 1: every unclipped triangle writes its piece into slot t.  Pass 2:
+    # clipped triangles (rare) get MAX_PIECES slots each after the first T.
+    status = np.zeros(t, np.int8)
+    # Room for the clipped triangles is only known after pass 1, so slots
+    # are allocated for the triangles that *may* need clipping (a vertex with
+    # the CLIP bit), counted cheaply from the vertex outcodes first.
+    may_clip = _count_may_clip(indices, code) if t else 0
+    slots = t + MAX_PIECES * may_clip
+    edges = np.empty((slots, 9), np.int64)
+    bbox = np.empty((slots, 4), np.int32)
+    zplane = np.empty((slots, 3), np.float64)
+    ids = np.empty(slots, np.int32)
+    if t:
+        _setup_unclipped(pos_clip, indices, code, fix, win, width, height, bool(cull_back), status,
+                         edges, bbox, zplane, ids)
+    clipped = np.flatnonzero(status == STATUS_CLIP).astype(np.int64)
+    counts = np.zeros(clipped.shape[0], np.int64)
+    if clipped.shape[0]:
+        _setup_clipped(pos_clip, indices, code, fix, win, width, height, bool(cull_back), clipped,
+                       t, counts, edges, bbox, zplane, ids)
+    ntx = -(-width // tile)
+    nty = -(-height // tile)
+    shift = tile.bit_length() - 1
+    tile_start, tile_items = bin_pieces(status, counts, bbox, height, shift, ntx, nty)
+    npieces = int((status == STATUS_ONE).sum() + counts.sum())
+    return Pieces(edges, bbox, zplane, ids, tile_start, tile_items, ntx, nty, npieces)
+
+
+def _depth_func(depth_func):
+    try:
+        return DEPTH_FUNCS[str(depth_func).lower()]
+    except KeyError:
+        raise ValueError(f"depth_func must be one of {sorted(DEPTH_FUNCS)}, got {depth_func!r}") from None
+
+
+def rasterize(vis: VisibilityBuffer, pos_clip, indices, *, cull_back=False, depth_func="less",
+              depth_write=True, id_base=0) -> RasterStats:
+    """Rasterize triangles into a visibility buffer.
+
+    ``pos_clip`` (N, 4) float32 clip-space positions (the vertex stage's
+    ``gl_Position``); ``indices`` (T, 3) int32.  Every pixel that passes the
+    depth test against ``vis.depth`` gets ``vis.tri_id = id_base + t``,
+    ``t`` the index of the triangle in ``indices`` (also for pieces of a
+    clipped triangle), and, with ``depth_write``, its window depth.
+    Triangles with a NaN or infinite coordinate are dropped.
+    """
+    if not isinstance(vis, VisibilityBuffer):
+        raise ValueError(f"vis must be a VisibilityBuffer, got {type(vis).__name__}")
+    for name, arr, dtype in (("tri_id", vis.tri_id, np.int32), ("depth", vis.depth, np.float32)):
+        if not (isinstance(arr, np.ndarray) and arr.shape == vis.shape and arr.dtype == dtype
+                and arr.flags.c_contiguous and arr.flags.writeable):
+            raise ValueError(f"vis.{name} must be a writeable C-contiguous {vis.shape} "
+                             f"{np.dtype(dtype)} array")
+    pos_clip, indices = _check_geometry(pos_clip, indices)
+    func = _depth_func(depth_func)
+    id_base = int(id_base)
+    if id_base < 0 or id_base + indices.shape[0] > np.iinfo(np.int32).max:
+        raise ValueError(f"id_base {id_base} + {indices.shape[0]} triangles does not fit int32 ids")
+    pieces = _prepare(pos_clip, indices, vis.width, vis.height, cull_back)
+    if pieces.count:
+        raster_tiles(pieces.tile_start, pieces.tile_items, pieces.edges, pieces.bbox, pieces.zplane,
+                     pieces.ids, vis.width, vis.height, config.TILE_SIZE, pieces.ntx, func,
+                     bool(depth_write), id_base, vis.tri_id.reshape(-1), vis.depth.reshape(-1),
+                     tile_order(pieces.ntx * pieces.nty, numba.get_num_threads()))
+    return RasterStats(indices.shape[0], pieces.count, int(pieces.tile_items.shape[0]))
+
+
+from .interp import (  # noqa: E402  (needs _check_geometry above)
+    barycentric_derivatives, barycentrics, interpolate, pixel_center, triangle_setup, window_depth,
+)
+from .forward import draw, shade_fullscreen  # noqa: E402
+
+__all__ = [
+    "VisibilityBuffer", "RasterStats", "rasterize", "triangle_setup", "barycentrics",
+    "barycentric_derivatives", "window_depth", "pixel_center", "interpolate", "draw",
+    "shade_fullscreen",
+]

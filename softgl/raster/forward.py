@@ -1,0 +1,264 @@
+"""Forward shading with user fragment functions, blending and full-screen passes.
+
+The visibility buffer (:func:`softgl.raster.rasterize`) is the fast path
+for the scene's opaque meshes.  This module is the general one, for user
+shaders and for passes that blend: it reuses the same setup and tile bins,
+and for every fragment that passes the depth test calls your fragment
+function right away, in submission order within each tile (so blending is
+order-correct), tiles in parallel.
+
+Shader interface (GLSL's, with explicit arguments instead of globals):
+
+* **Vertex stage**: any Python, NumPy or ``@njit`` function you like that
+  returns ``pos_clip`` (N, 4) float32 (``gl_Position``) and ``varyings``
+  (N, V) float32 (the ``out`` variables, packed into columns).  It runs
+  once per vertex array before :func:`draw`; nothing here calls it.
+* **Fragment stage**: an ``@njit`` function
+  ``fragment(v, x, y, uniforms) -> (r, g, b, a)`` where ``v`` is a float32
+  array of the V perspective-correct interpolated varyings (valid only
+  during the call; do not keep it), ``x, y`` are ``gl_FragCoord.xy``
+  (GL window coordinates, y up, pixel centres at .5) and ``uniforms`` is
+  whatever you pass (a namedtuple or tuple of scalars, arrays and
+  :attr:`softgl.texture.Texture2D.data`).
+* **Full-screen stage**: ``fragment(x, y, uniforms) -> (r, g, b, a)``,
+  called once per pixel of the target.
+
+Blending (the GL blend equation ``GL_FUNC_ADD`` on all four channels of the
+float target, no clamping, as for an RGBA32F attachment):
+
+* ``None``: replace;
+* ``"alpha"``: ``glBlendFunc(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA)``,
+  ``dst = src * a + dst * (1 - a)`` (alpha too);
+* ``"additive"``: ``glBlendFunc(GL_ONE, GL_ONE)``, ``dst = src + dst``.
+
+Depth: as GL, a fragment is shaded only when it passes the depth test
+(early depth test: fragment functions cannot write depth or discard);
+depth is written only with the test enabled and ``depth_write``.  A target
+without a depth attachment draws with the test off.  Pieces that cannot
+pass the depth test anywhere in a tile are skipped whole, as in
+:func:`softgl.raster.rasterize` (exact: only fragments that would fail are
+skipped).
+
+The tile loop is an ``exact_kernel`` (no fast-math): coverage and depth are
+bit-identical to :func:`softgl.raster.rasterize`'s, and blending is plain
+IEEE float32 like GL's; your fragment function keeps its own flags.
+
+Cost note: a kernel that takes a function argument is compiled for that
+function in each process (Numba cannot load it from the on-disk cache), so
+the first :func:`draw` with a new fragment function costs a compile.
+"""
+
+import numba
+import numpy as np
+
+from .. import config
+from .._jit import kernel, shader_kernel
+from .interp import barycentrics
+from .tile import (
+    DEPTH_ALWAYS, DEPTH_LEQUAL, classify_rect, depth_bounds, depth_passes, piece_depth,
+    row_depth_base, row_span, tile_rect,
+)
+
+BLEND_NONE = 0
+BLEND_ALPHA = 1
+BLEND_ADDITIVE = 2
+BLENDS = {None: BLEND_NONE, "none": BLEND_NONE, "alpha": BLEND_ALPHA, "additive": BLEND_ADDITIVE}
+
+_ONE = np.float32(1.0)
+
+
+@kernel(inline="always")
+def _blend_write(color, r, c, rgba, blend):
+    sr = np.float32(rgba[0])
+    sg = np.float32(rgba[1])
+    sb = np.float32(rgba[2])
+    sa = np.float32(rgba[3])
+    if blend == BLEND_ALPHA:
+        ia = _ONE - sa
+        color[r, c, 0] = sr * sa + color[r, c, 0] * ia
+        color[r, c, 1] = sg * sa + color[r, c, 1] * ia
+        color[r, c, 2] = sb * sa + color[r, c, 2] * ia
+        color[r, c, 3] = sa * sa + color[r, c, 3] * ia
+    elif blend == BLEND_ADDITIVE:
+        color[r, c, 0] += sr
+        color[r, c, 1] += sg
+        color[r, c, 2] += sb
+        color[r, c, 3] += sa
+    else:
+        color[r, c, 0] = sr
+        color[r, c, 1] = sg
+        color[r, c, 2] = sb
+        color[r, c, 3] = sa
+
+
+@shader_kernel(exact=True)
+def _draw_tiles(part, nparts, tile_start, tile_items, edges, bbox, zplane, ids, width, height,
+                tile, ntx, setup, indices, varyings, fragment, uniforms, depth_test, depth_func,
+                depth_write, blend, color, depth):
+    # Thread ``part`` of ``nparts`` draws tiles part, part + nparts, ...: tiles
+    # dealt round-robin, as tile.tile_order does for prange.
+    ntiles = tile_start.shape[0] - 1
+    nv = varyings.shape[1]
+    early_z = depth_test and depth_func != DEPTH_ALWAYS
+    leq = depth_func == DEPTH_LEQUAL
+    for k in range(part, ntiles, nparts):
+        v = np.empty(nv, np.float32)
+        c_lo, c_hi, py_lo, py_hi = tile_rect(k, ntx, tile, width, height)
+        # Early-z as in tile.raster_tiles: skip pieces that fail everywhere.
+        zfar = 1.0
+        if early_z:
+            zfar = 0.0
+            for r in range(height - 1 - py_hi, height - py_lo):
+                for c in range(c_lo, c_hi + 1):
+                    zfar = max(zfar, np.float64(depth[r, c]))
+        for j in range(tile_start[k], tile_start[k + 1]):
+            p = tile_items[j]
+            x0 = max(np.int64(bbox[p, 0]), c_lo)
+            x1 = min(np.int64(bbox[p, 2]), c_hi)
+            y0 = max(np.int64(bbox[p, 1]), py_lo)
+            y1 = min(np.int64(bbox[p, 3]), py_hi)
+            if x0 > x1 or y0 > y1:
+                continue
+            zlo = 0.0
+            zhi = 1.0
+            if early_z:
+                zlo, zhi = depth_bounds(zplane, p, x0, x1, y0, y1)
+                if zlo > zfar or (zlo == zfar and not leq):
+                    continue
+            mask = classify_rect(edges, p, x0, x1, y0, y1)
+            if mask < 0:
+                continue
+            if early_z and depth_write and mask == 0 and x0 == c_lo and x1 == c_hi \
+                    and y0 == py_lo and y1 == py_hi:
+                zfar = min(zfar, zhi)
+            t = ids[p]
+            i0 = indices[t, 0]
+            i1 = indices[t, 1]
+            i2 = indices[t, 2]
+            zc = zplane[p, 0]
+            zx = zplane[p, 1]
+            zy = zplane[p, 2]
+            zx32 = np.float32(zx)
+            for py in range(y0, y1 + 1):
+                lo, hi = row_span(edges, p, py, x0, x1, mask)
+                if lo > hi:
+                    continue
+                r = height - 1 - py
+                zb = row_depth_base(zc, zx, zy, py, c_lo)
+                y = py + 0.5
+                for px in range(lo, hi + 1):
+                    z = piece_depth(zb, zx32, px - c_lo)
+                    if depth_test:
+                        if not depth_passes(z, depth[r, px], depth_func):
+                            continue
+                    x = px + 0.5
+                    b0, b1, b2 = barycentrics(setup, t, x, y)
+                    for m in range(nv):
+                        v[m] = np.float32(b0 * varyings[i0, m] + b1 * varyings[i1, m]
+                                          + b2 * varyings[i2, m])
+                    rgba = fragment(v, np.float32(x), np.float32(y), uniforms)
+                    _blend_write(color, r, px, rgba, blend)
+                    if depth_test and depth_write:
+                        depth[r, px] = z
+
+
+@shader_kernel
+def _fullscreen_rows(part, nparts, fragment, uniforms, blend, color):
+    # Thread ``part`` of ``nparts`` shades rows part, part + nparts, ...
+    height = color.shape[0]
+    width = color.shape[1]
+    for r in range(part, height, nparts):
+        y = np.float32(height - r - 0.5)
+        for c in range(width):
+            rgba = fragment(np.float32(c + 0.5), y, uniforms)
+            _blend_write(color, r, c, rgba, blend)
+
+
+def _run_parts(kernel_fn, *args):
+    """Run ``kernel_fn(part, nparts, *args)`` for every part on a thread pool.
+
+    The kernels release the GIL, so the parts run in parallel on
+    ``numba.get_num_threads()`` threads; each part owns fixed tiles or rows
+    (no shared writes), so the image does not depend on the thread count.
+    ``prange`` is not used here because Numba's parallel loops cannot take
+    a uniforms namedtuple that nests other tuples (a texture inside a
+    user's uniforms, say).
+    """
+    n = max(1, numba.get_num_threads())
+    if n == 1:
+        kernel_fn(0, 1, *args)
+        return
+    from concurrent.futures import ThreadPoolExecutor
+
+    with ThreadPoolExecutor(max_workers=n) as pool:
+        for f in [pool.submit(kernel_fn, part, n, *args) for part in range(n)]:
+            f.result()
+
+
+def _blend_mode(blend):
+    try:
+        return BLENDS[blend if blend is None else str(blend).lower()]
+    except KeyError:
+        raise ValueError(f"blend must be None, 'alpha' or 'additive', got {blend!r}") from None
+
+
+def _color_target(target):
+    color = getattr(target, "color", target)
+    if not isinstance(color, np.ndarray) or color.ndim != 3 or color.shape[2] != 4 \
+            or color.dtype != np.float32 or not color.flags.c_contiguous:
+        raise ValueError("target must be a Framebuffer or a C-contiguous (H, W, 4) float32 array")
+    return color
+
+
+def draw(framebuffer, pos_clip, varyings, indices, fragment, uniforms=(), *, blend=None,
+         depth_test=True, depth_func="less", depth_write=True, cull_back=False):
+    """Draw an indexed triangle mesh with a fragment function (forward shading).
+
+    ``framebuffer``: a :class:`softgl.framebuffer.Framebuffer` (or anything
+    with ``.color`` (H, W, 4) float32 and ``.depth`` (H, W) float32 or None).
+    ``varyings``: (N, V) float32 or None.  See the module docstring for
+    ``fragment``, ``blend`` and the depth rules.
+    """
+    from . import _check_geometry, _depth_func, _prepare
+    from .interp import triangle_setup
+
+    color = _color_target(framebuffer)
+    height, width = color.shape[:2]
+    depth = getattr(framebuffer, "depth", None)
+    pos_clip, indices = _check_geometry(pos_clip, indices)
+    if varyings is None:
+        varyings = np.zeros((pos_clip.shape[0], 0), np.float32)
+    varyings = np.asarray(varyings)
+    if varyings.ndim == 1:
+        varyings = varyings[:, None]
+    if varyings.ndim != 2 or varyings.shape[0] != pos_clip.shape[0]:
+        raise ValueError(f"varyings must be (N, V) with N = {pos_clip.shape[0]}, got {varyings.shape}")
+    if varyings.dtype != np.float32:
+        raise ValueError(f"varyings must be float32, got {varyings.dtype}")
+    varyings = np.ascontiguousarray(varyings)
+    func = _depth_func(depth_func)
+    use_depth = bool(depth_test) and depth is not None
+    if depth is None:
+        depth = np.ones((1, 1), np.float32)
+    elif depth.shape != (height, width) or depth.dtype != np.float32:
+        raise ValueError(f"depth attachment must be ({height}, {width}) float32")
+    mode = _blend_mode(blend)
+    pieces = _prepare(pos_clip, indices, width, height, cull_back)
+    if not pieces.count:
+        return
+    setup = triangle_setup(pos_clip, indices, width, height)
+    _run_parts(_draw_tiles, pieces.tile_start, pieces.tile_items, pieces.edges, pieces.bbox,
+               pieces.zplane, pieces.ids, width, height, config.TILE_SIZE, pieces.ntx, setup,
+               indices, varyings, fragment, uniforms, use_depth, func, bool(depth_write), mode,
+               color, depth)
+
+
+def shade_fullscreen(target, fragment, uniforms=(), *, blend=None):
+    """Run ``fragment(x, y, uniforms) -> (r, g, b, a)`` on every pixel of ``target``.
+
+    ``target`` is a Framebuffer (its colour attachment is written; depth is
+    untouched, as a full-screen pass with the depth test off) or an
+    (H, W, 4) float32 array.  ``x, y`` are ``gl_FragCoord.xy``.
+    """
+    color = _color_target(target)
+    _run_parts(_fullscreen_rows, fragment, uniforms, _blend_mode(blend), color)
