@@ -68,16 +68,24 @@ def fbm(size: int, *, octaves: int = 6, base_cells: int = 4, gain: float = 0.5,
 
 
 def default_height_map(size: int = 256, seed: int = 7) -> np.ndarray:
-    """Rolling snowy hills with a basin in the middle for the lake, (size, size) float32."""
-    n = fbm(size, octaves=7, base_cells=3, seed=seed)
+    """Snowy hills around a lake basin, mountains on the far rim: (size, size) float32 in [0, 1].
+
+    Row 0 is the north edge (far from the default camera), the last row the south.
+    """
+    n = fbm(size, octaves=6, base_cells=3, gain=0.5, seed=seed)
     n = (n - n.min()) / (n.max() - n.min())
-    # A bowl around the centre keeps open water in front of the camera and
-    # lifts the far rim into mountains.
+    ridged = 1.0 - np.abs(2.0 * fbm(size, octaves=6, base_cells=4, gain=0.5, seed=seed + 1) - 1.0)
     y, x = np.meshgrid(np.linspace(-1, 1, size), np.linspace(-1, 1, size), indexing="ij")
-    r = np.sqrt(x * x + y * y)
-    bowl = np.clip((r - 0.25) / 0.75, 0.0, 1.0)
-    h = 0.15 + 0.85 * (0.55 * n + 0.45 * n * n) * (0.25 + 0.75 * bowl) + 0.25 * bowl * bowl
-    return np.clip(h / h.max(), 0.0, 1.0).astype(np.float32)
+    # A basin a little north of the centre holds the lake; the ground rises
+    # towards the rim, and in the north into ridged, peaked mountains.
+    r = np.sqrt((x * 0.9) ** 2 + ((y + 0.05) * 1.2) ** 2)
+    rim = np.clip((r - 0.28) / 0.6, 0.0, 1.0)
+    rim = rim * rim * (3.0 - 2.0 * rim)
+    north = np.clip((-y - 0.1) / 0.8, 0.0, 1.0)
+    hills = 0.25 * rim * (0.4 + 0.6 * n)
+    mountains = north * north * rim * (0.35 + 0.65 * ridged ** 2)
+    h = 0.06 * n + hills + mountains
+    return np.clip((h - h.min()) / (h.max() - h.min()), 0.0, 1.0).astype(np.float32)
 
 
 def normal_map_from_height(height: np.ndarray, strength: float = 8.0) -> np.ndarray:

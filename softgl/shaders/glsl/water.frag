@@ -46,23 +46,36 @@ vec3 swell_normal(vec2 xz, float t) {
     return normalize(vec3(-grad.x, 1.0, -grad.y));
 }
 
+// Eq. 2 (softgl.optics.refraction3): T = eta (I + cos_i N) - N sqrt(1 - eta^2 sin^2 theta_i),
+// eta = eta1 / eta2, cos_i = -N.I; the zero vector past the critical angle.
+vec3 refraction(vec3 I, vec3 N, float eta1, float eta2) {
+    float eta = eta1 / eta2;
+    float cos_i = -dot(N, I);
+    float sin2_t = eta * eta * (1.0 - cos_i * cos_i);
+    if (sin2_t > 1.0) return vec3(0.0);
+    return eta * (I + cos_i * N) - N * sqrt(1.0 - sin2_t);
+}
+
+// Eqs. 3-5 (softgl.optics.fresnel_reflectance): FR = (FR_par + FR_perp) / 2 with
+// cos_t from Snell's law; 1 past the critical angle.  Eq. 5 pairs eta1 with
+// cos_i and eta2 with cos_t (Fresnel's s-polarised reflectance).
+float fresnel_reflectance(float cos_i, float eta1, float eta2) {
+    float c = clamp(cos_i, 0.0, 1.0);
+    float eta = eta1 / eta2;
+    float sin2_t = eta * eta * (1.0 - c * c);
+    if (sin2_t >= 1.0) return 1.0;
+    float cos_t = sqrt(1.0 - sin2_t);
+    float r_par = (eta2 * c - eta1 * cos_t) / (eta2 * c + eta1 * cos_t);
+    float r_perp = (eta1 * c - eta2 * cos_t) / (eta1 * c + eta2 * cos_t);
+    return 0.5 * (r_par * r_par + r_perp * r_perp);
+}
+
 void main() {
     vec3 N = swell_normal(v_world.xz, u_time);
     vec3 I = normalize(v_world - u_eye);          // incidence vector, towards the surface
 
-    // Angles of incidence and transmission (Snell: eta1 sin1 = eta2 sin2).
-    float eta = u_eta1 / u_eta2;
-    float cos1 = clamp(-dot(N, I), 0.0, 1.0);
-    float sin2_sq = eta * eta * (1.0 - cos1 * cos1);
-    float cos2 = sqrt(max(1.0 - sin2_sq, 0.0));
-
-    // Eq. 2: T = eta (I + cos1 N) - N sqrt(1 - eta^2 sin^2(theta1)).
-    vec3 T = eta * (I + cos1 * N) - N * cos2;
-
-    // Fresnel: the parallel and perpendicular reflectances and their mean.
-    float rp = (u_eta2 * cos1 - u_eta1 * cos2) / (u_eta2 * cos1 + u_eta1 * cos2);
-    float rs = (u_eta1 * cos1 - u_eta2 * cos2) / (u_eta1 * cos1 + u_eta2 * cos2);
-    float FR = (sin2_sq >= 1.0) ? 1.0 : 0.5 * (rp * rp + rs * rs);
+    vec3 T = refraction(I, N, u_eta1, u_eta2);
+    float FR = fresnel_reflectance(-dot(N, I), u_eta1, u_eta2);
 
     // Reflected light: the mirrored scene in screen space, rippled by N.
     vec2 uv = gl_FragCoord.xy / u_resolution + N.xz * u_distortion;

@@ -1,0 +1,57 @@
+"""Pixel masks that let a pass skip work whose result nobody reads."""
+
+import numpy as np
+from numba import prange
+
+from .._jit import kernel, parallel_kernel
+
+
+@parallel_kernel
+def _row_dilate(src, lo_id, hi_id, rx, out):
+    # out[r, c] = 1 if any pixel of row r within rx columns has lo_id <= id < hi_id.
+    height, width = src.shape
+    for r in prange(height):
+        last = -(1 << 30)  # column of the latest matching pixel seen, scanning left to right
+        for c in range(width):
+            v = src[r, c]
+            if lo_id <= v < hi_id:
+                last = c
+            out[r, c] = 1 if c - last <= rx else 0
+        nxt = 1 << 30
+        for c in range(width - 1, -1, -1):
+            v = src[r, c]
+            if lo_id <= v < hi_id:
+                nxt = c
+            if nxt - c <= rx:
+                out[r, c] = 1
+
+
+@kernel
+def _col_dilate(src, ry, out):
+    # A sliding count per column over the rows r - ry .. r + ry, rows outer
+    # so every access is contiguous.
+    height, width = src.shape
+    count = np.zeros(width, np.int32)
+    for r in range(min(ry, height)):
+        for c in range(width):
+            count[c] += src[r, c]
+    for r in range(height):
+        add = r + ry
+        if add < height:
+            for c in range(width):
+                count[c] += src[add, c]
+        drop = r - ry - 1
+        if drop >= 0:
+            for c in range(width):
+                count[c] -= src[drop, c]
+        for c in range(width):
+            out[r, c] = 1 if count[c] > 0 else 0
+
+
+def id_range_mask(tri_id, lo_id, hi_id, rx, ry):
+    """(H, W) bool: pixels within (rx, ry) pixels of one whose id is in [lo_id, hi_id)."""
+    rows = np.empty(tri_id.shape, np.uint8)
+    _row_dilate(tri_id, int(lo_id), int(hi_id), int(rx), rows)
+    out = np.empty(tri_id.shape, np.uint8)
+    _col_dilate(rows, int(ry), out)
+    return out.view(np.bool_)

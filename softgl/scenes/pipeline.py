@@ -1,0 +1,186 @@
+"""softgl's frame pipeline for :class:`~softgl.scenes.ColdPlace`: the passes, in order.
+
+One :class:`Renderer` per scene owns the meshes, textures and render
+targets, built once and reused for every frame (nothing per frame is
+allocated but the returned image).  :meth:`Renderer.render` runs:
+
+0. **coverage**: terrain and water rasterized into the main visibility
+   buffer (terrain ids first, water after);
+1. **reflection** (needs ``water``): the terrain with the mirrored camera
+   (its oblique near plane lies in the water plane, so only what is above
+   the water is drawn) into the reflection framebuffer, then the aurora sky
+   along the mirrored rays where no terrain was drawn -- both shaded only
+   where some water pixel can sample them (the water's pixels dilated by
+   the largest ripple offset, :meth:`Renderer.reflection_margin`), which
+   leaves every sampled texel exactly as a full render would;
+2. **main**: the terrain shaded, the water shaded (sampling the reflection
+   framebuffer's colour as a texture), the sky shaded only where nothing
+   covers it;
+3. **snow**: the paper's post-process over the main framebuffer's colour.
+
+Each pass can be switched off through ``ColdPlace.passes``.
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+from ..framebuffer import Framebuffer
+from ..raster import VisibilityBuffer, rasterize, triangle_setup
+from ..shaders import aurora, snow, terrain, water
+from ..texture import Texture2D
+from .masks import id_range_mask
+
+CLEAR = (0.0, 0.0, 0.0, 1.0)
+
+
+def _aurora_uniforms(cam, t, aspect):
+    eye, right, up, fwd = cam.world_basis()
+    return aurora.AuroraUniforms(t, eye, right, up, fwd, cam.tan_half_fov, aspect).canonical()
+
+
+class Renderer:
+    """Renders frames of one :class:`~softgl.scenes.ColdPlace`."""
+
+    def __init__(self, scene):
+        self.scene = scene
+        w, h = scene.width, scene.height
+        self.uv, self.terrain_idx = terrain.grid_uv(scene.terrain_resolution)
+        self.water_xz, self.water_idx = water.water_grid(scene.terrain.size, scene.water_resolution)
+        self.height = np.ascontiguousarray(scene.height_image, np.float32)
+        # The terrain's displaced vertices do not depend on the camera.
+        self.terrain_world, self.terrain_normal = terrain.terrain_geometry(
+            self.uv, self.height, scene.terrain)
+        self.normal_map = Texture2D(scene.normal_image, filter="linear", wrap="repeat")
+        self.height_tex = Texture2D(self.height[:, :, None], filter="linear", wrap="clamp_to_edge")
+        self.main = Framebuffer(w, h, depth=False)
+        self.reflection = Framebuffer(w, h, depth=False)
+        self.reflection_tex = self.reflection.color_texture(filter="linear", wrap="clamp_to_edge")
+        self.vis = VisibilityBuffer(w, h)
+        self.vis_reflection = VisibilityBuffer(w, h)
+
+    # -------------------------------------------------------------- passes
+    def _terrain(self, fb, vis, view_proj, eye):
+        pos = terrain.to_clip(self.terrain_world, view_proj)
+        rasterize(vis, pos, self.terrain_idx)
+        return pos, self.terrain_world, self.terrain_normal
+
+    def _shade_terrain(self, fb, vis, geo, eye, mask=None):
+        pos, world, normal = geo
+        setup = triangle_setup(pos, self.terrain_idx, fb.width, fb.height)
+        terrain.shade_terrain(fb.color, vis.tri_id, 0, setup, self.terrain_idx, world, normal,
+                              self.uv, self.normal_map, self.scene.shading, eye, mask)
+
+    def reflection_margin(self):
+        """How far (rx, ry) in pixels a water lookup can stray from its own pixel.
+
+        The reflection is sampled at ``gl_FragCoord.xy / resolution + N.xz *
+        distortion``; with the swell's steepest slope G, ``|N.xz| <= G /
+        sqrt(1 + G^2)``.  One more texel for the bilinear footprint, one for
+        rounding.
+        """
+        s = self.scene
+        table = water.wave_table(s.water)
+        g = float(np.sum(np.abs(table[:, 4] * table[:, 2]) * np.hypot(table[:, 0], table[:, 1])))
+        shift = abs(s.water.distortion) * g / np.sqrt(1.0 + g * g)
+        return int(np.ceil(shift * s.width)) + 2, int(np.ceil(shift * s.height)) + 2
+
+    def render(self, t, timings: dict | None = None) -> np.ndarray:
+        """The frame at time ``t``: (H, W, 4) float32, row 0 at the top.
+
+        ``timings``, if given, receives the seconds each pass took.
+        """
+        s = self.scene
+        fi = s.frame_inputs(t)
+        passes = s.passes
+        aspect = s.width / s.height
+        clock = time.perf_counter
+        t0 = clock()
+
+        # Main-pass coverage first: terrain then water into one visibility
+        # buffer.  The water's pixels tell the reflection pass where it is read.
+        fb, vis = self.main, self.vis
+        vis.clear()
+        eye = fi.camera.world_basis()[0]
+        geo = None
+        n_terrain = self.terrain_idx.shape[0]
+        if "terrain" in passes:
+            geo = self._terrain(fb, vis, fi.view_proj, eye)
+        if "water" in passes:
+            wpos, wworld = water.water_vertex(self.water_xz, fi.view_proj, fi.t, s.water)
+            n_water = self.water_idx.shape[0]
+            rasterize(vis, wpos, self.water_idx, id_base=n_terrain)
+        t1 = clock()
+
+        # 1. The reflection pass, shaded only where the water will sample it.
+        use_reflection = "reflection" in passes and "water" in passes
+        self.reflection.clear(CLEAR, depth=None)
+        if use_reflection:
+            rx, ry = self.reflection_margin()
+            needed = id_range_mask(vis.tri_id, n_terrain, n_terrain + n_water, rx, ry)
+            rvis = self.vis_reflection
+            rvis.clear()
+            eye_m = fi.mirror.world_basis()[0]
+            if "terrain" in passes:
+                mgeo = self._terrain(self.reflection, rvis, fi.mirror_view_proj, eye_m)
+                self._shade_terrain(self.reflection, rvis, mgeo, eye_m, needed)
+            if "sky" in passes:
+                aurora.shade_sky(self.reflection.color, needed & (rvis.tri_id < 0),
+                                 _aurora_uniforms(fi.mirror, fi.t, aspect))
+        t2 = clock()
+
+        # 2. The main pass's shading: terrain, water (reading the reflection), sky.
+        fb.clear(CLEAR, depth=None)
+        if geo is not None:
+            self._shade_terrain(fb, vis, geo, eye)
+        t3 = clock()
+        if "water" in passes:
+            wsetup = triangle_setup(wpos, self.water_idx, fb.width, fb.height)
+            water.shade_water(fb.color, vis.tri_id, n_terrain, wsetup, self.water_idx, wworld,
+                              fi.t, self.reflection_tex, self.height_tex, s.water, eye, s.terrain)
+        t4 = clock()
+        if "sky" in passes:
+            aurora.shade_sky(fb.color, vis.tri_id < 0, _aurora_uniforms(fi.camera, fi.t, aspect))
+        t5 = clock()
+
+        # 3. Snow over the main framebuffer's colour.
+        if "snow" in passes:
+            u = snow.SnowUniforms(time=fi.t, count=s.snow_count, intensity=s.snow_intensity)
+            frame = snow.apply_snow(fb.color, u, method=s.snow)
+        else:
+            frame = fb.color.copy()
+        t6 = clock()
+        if timings is not None:
+            timings.update(raster=t1 - t0, reflection=t2 - t1, terrain=t3 - t2, water=t4 - t3,
+                           sky=t5 - t4, snow=t6 - t5, frame=t6 - t0)
+        return frame
+
+
+def render_frame(t=1.5, size=(1280, 720), scene=None, *, channels=3, **scene_options):
+    """Render one frame of "A Really Cold Place": (H, W, 3) float32 (or 4 with ``channels=4``).
+
+    ``scene`` is a :class:`~softgl.scenes.ColdPlace` (its size is replaced
+    by ``size``); otherwise one is made from ``scene_options``.
+    """
+    from .cold_place import ColdPlace
+
+    if channels not in (3, 4):
+        raise ValueError(f"channels must be 3 or 4, got {channels!r}")
+    w, h = size
+    if scene is None:
+        scene = ColdPlace(width=w, height=h, **scene_options)
+    elif (scene.width, scene.height) != (w, h):
+        scene = scene.with_size(w, h)
+    frame = Renderer(scene).render(t)
+    return np.ascontiguousarray(frame[..., :channels])
+
+
+def warm_up():
+    """Compile (or load from the disk cache) every kernel a frame uses."""
+    from .cold_place import ColdPlace
+
+    for method in ("fast", "reference"):
+        Renderer(ColdPlace(width=32, height=18, terrain_resolution=8, water_resolution=4,
+                           snow=method)).render(0.0)

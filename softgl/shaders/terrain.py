@@ -1,0 +1,285 @@
+"""Terrain (paper section 3): port of ``glsl/terrain.vert`` and ``glsl/terrain.frag``.
+
+Vertex stage: each grid vertex takes the mean of the (2r+1)^2 height-map
+texels around its own (smoothing the rugged map, as the paper does) and
+the geometric normal from central differences of those means.
+
+Fragment stage: the tangent-space normal map perturbs the geometric
+normal; lighting is ``clamp(dot(normal, light), 0, 1)`` with ambient and
+light colours, then distance fog.
+
+Both stages compute in float32 like GLSL ``highp``.
+"""
+
+from __future__ import annotations
+
+from typing import NamedTuple
+
+import numpy as np
+from numba import prange
+
+from .._jit import kernel, parallel_kernel
+from ..glsl import clamp, cross3, dot3, length3, mix, normalize3
+from ..raster import barycentrics
+from ..texture import texture
+
+F32 = np.float32
+_HALF = F32(0.5)
+_ONE = F32(1.0)
+_TWO = F32(2.0)
+
+
+class TerrainParams(NamedTuple):
+    """Geometry of the terrain (uniforms of the vertex stage)."""
+
+    size: float = 24.0           # world extent of the square, x and z
+    height_scale: float = 5.0    # world height of a map value of 1
+    height_offset: float = -0.6  # world height of a map value of 0
+    radius: int = 1              # averaging neighbourhood half-size (1 -> 3x3)
+
+
+class TerrainShading(NamedTuple):
+    """Uniforms of the fragment stage: a cold night lit by the aurora."""
+
+    normal_tiling: float = 5.0
+    bump: float = 0.6
+    light_dir: tuple = (-0.4, 0.55, 0.75)        # towards the light (normalised on use)
+    light_color: tuple = (0.75, 0.90, 0.88)      # pale green-teal aurora glow
+    ambient: tuple = (0.16, 0.20, 0.33)          # blue night sky
+    albedo: tuple = (0.92, 0.95, 1.0)            # snow
+    fog_color: tuple = (0.035, 0.06, 0.14)
+    fog_density: float = 0.035
+
+
+def grid_uv(resolution: int) -> tuple[np.ndarray, np.ndarray]:
+    """A (resolution x resolution) vertex grid: uv (N, 2) float32 and indices (T, 3) int32.
+
+    Triangles wind counter-clockwise seen from above (+y).
+    """
+    n = int(resolution)
+    if n < 2:
+        raise ValueError(f"terrain resolution must be at least 2, got {resolution!r}")
+    s = np.linspace(0.0, 1.0, n, dtype=np.float64)
+    vv, uu = np.meshgrid(s, s, indexing="ij")  # row j = v, column i = u
+    uv = np.stack([uu.ravel(), vv.ravel()], axis=1).astype(np.float32)
+    j, i = np.meshgrid(np.arange(n - 1), np.arange(n - 1), indexing="ij")
+    a = (j * n + i).ravel()
+    b, c, d = a + 1, a + n, a + n + 1
+    # u -> +x and v -> -z, so seen from above (x right, -z up) a, b, d is CCW.
+    idx = np.concatenate([np.stack([a, b, d], 1), np.stack([a, d, c], 1)], axis=0)
+    return uv, idx.astype(np.int32)
+
+
+@kernel
+def _average_height(height, tx, ty, radius):
+    # texelFetch rows count from the bottom; the array's row 0 is the top.
+    rows, cols = height.shape
+    s = F32(0.0)
+    for dy in range(-radius, radius + 1):
+        y = min(max(ty + dy, 0), rows - 1)
+        for dx in range(-radius, radius + 1):
+            x = min(max(tx + dx, 0), cols - 1)
+            s += height[rows - 1 - y, x]
+    n = F32(2 * radius + 1)
+    return s / (n * n)
+
+
+@parallel_kernel
+def _terrain_geometry(uv, height, size, h_scale, h_offset, radius, world, normal):
+    rows, cols = height.shape
+    step_x = size / F32(cols - 1)
+    step_z = size / F32(rows - 1)
+    for k in prange(uv.shape[0]):
+        u = uv[k, 0]
+        v = uv[k, 1]
+        tx = np.int64(np.floor(u * F32(cols - 1) + _HALF))
+        ty = np.int64(np.floor(v * F32(rows - 1) + _HALF))
+        h = _average_height(height, tx, ty, radius)
+        hx0 = _average_height(height, tx - 1, ty, radius)
+        hx1 = _average_height(height, tx + 1, ty, radius)
+        hz0 = _average_height(height, tx, ty - 1, radius)
+        hz1 = _average_height(height, tx, ty + 1, radius)
+        dhdx = h_scale * (hx1 - hx0) / (_TWO * step_x)
+        dhdz = -h_scale * (hz1 - hz0) / (_TWO * step_z)
+        n = normalize3((-dhdx, _ONE, -dhdz))
+        world[k, 0] = (u - _HALF) * size
+        world[k, 1] = h_offset + h_scale * h
+        world[k, 2] = (_HALF - v) * size
+        normal[k, 0] = n[0]
+        normal[k, 1] = n[1]
+        normal[k, 2] = n[2]
+
+
+@parallel_kernel
+def _to_clip(world, view_proj, pos_clip):
+    # gl_Position = u_view_proj * vec4(p, 1.0), in float32 as GLSL does.
+    for k in prange(world.shape[0]):
+        px = world[k, 0]
+        py = world[k, 1]
+        pz = world[k, 2]
+        for r in range(4):
+            pos_clip[k, r] = (view_proj[r, 0] * px + view_proj[r, 1] * py
+                              + view_proj[r, 2] * pz + view_proj[r, 3])
+
+
+def terrain_geometry(uv, height, params: TerrainParams = TerrainParams()):
+    """The camera-independent part of the vertex stage: (world (N, 3), normal (N, 3)) float32.
+
+    The displaced positions and normals depend only on the grid and the
+    height map, so a renderer computes them once and reuses them for every
+    frame and both cameras; only :func:`to_clip` runs per view.
+    """
+    uv = np.ascontiguousarray(uv, dtype=np.float32)
+    height = np.ascontiguousarray(height, dtype=np.float32)
+    if uv.ndim != 2 or uv.shape[1] != 2:
+        raise ValueError(f"terrain uv: expected (N, 2), got {uv.shape}")
+    if height.ndim != 2 or min(height.shape) < 2:
+        raise ValueError(f"terrain height map: expected (H, W) with H, W >= 2, got {height.shape}")
+    n = uv.shape[0]
+    world = np.empty((n, 3), np.float32)
+    normal = np.empty((n, 3), np.float32)
+    _terrain_geometry(uv, height, F32(params.size), F32(params.height_scale),
+                      F32(params.height_offset), int(params.radius), world, normal)
+    return world, normal
+
+
+def to_clip(world, view_proj):
+    """Clip-space positions (N, 4) float32 of world positions (N, 3) for a (4, 4) matrix."""
+    out = np.empty((world.shape[0], 4), np.float32)
+    _to_clip(world, np.ascontiguousarray(view_proj, dtype=np.float32), out)
+    return out
+
+
+def terrain_vertex(uv, height, view_proj, params: TerrainParams = TerrainParams()):
+    """The whole vertex stage, as terrain.vert: (pos_clip (N, 4), world (N, 3), normal (N, 3))."""
+    world, normal = terrain_geometry(uv, height, params)
+    return to_clip(world, view_proj), world, normal
+
+
+@kernel
+def terrain_shade(world, n_geom_in, n_map_rgb, eye, sh_light_dir, sh_light_color, sh_ambient,
+                  sh_albedo, sh_fog_color, fog_density, bump):
+    """The fragment stage after the normal-map lookup, as in terrain.frag (float32 tuples)."""
+    n_geom = normalize3(n_geom_in)
+    t = normalize3((_ONE - n_geom[0] * n_geom[0], -n_geom[1] * n_geom[0], -n_geom[2] * n_geom[0]))
+    b = cross3(n_geom, t)
+    mx = mix(F32(0.0), n_map_rgb[0] * _TWO - _ONE, bump)
+    my = mix(F32(0.0), n_map_rgb[1] * _TWO - _ONE, bump)
+    mz = mix(_ONE, n_map_rgb[2] * _TWO - _ONE, bump)
+    n = normalize3((t[0] * mx + b[0] * my + n_geom[0] * mz,
+                    t[1] * mx + b[1] * my + n_geom[1] * mz,
+                    t[2] * mx + b[2] * my + n_geom[2] * mz))
+    diffuse = clamp(dot3(n, sh_light_dir), F32(0.0), _ONE)
+    dist = length3((world[0] - eye[0], world[1] - eye[1], world[2] - eye[2]))
+    fog = _ONE - np.exp(-fog_density * dist)
+    r = sh_albedo[0] * (sh_ambient[0] + sh_light_color[0] * diffuse)
+    g = sh_albedo[1] * (sh_ambient[1] + sh_light_color[1] * diffuse)
+    bl = sh_albedo[2] * (sh_ambient[2] + sh_light_color[2] * diffuse)
+    return (mix(r, sh_fog_color[0], fog), mix(g, sh_fog_color[1], fog), mix(bl, sh_fog_color[2], fog))
+
+
+def unit(v) -> tuple:
+    """A direction normalised in float64, as float32 components."""
+    a = np.asarray(v, dtype=np.float64)
+    return tuple(F32(x) for x in a / np.linalg.norm(a))
+
+
+def gl_uniforms(params: TerrainParams, shading: TerrainShading, view_proj, eye) -> dict:
+    """The uniforms of terrain.vert/terrain.frag for the same inputs as the port.
+
+    Matrices are passed column-major, as GLSL stores them.
+    """
+    return {
+        "u_view_proj": np.ascontiguousarray(np.asarray(view_proj, np.float32).T),
+        "u_radius": int(params.radius),
+        "u_size": float(params.size),
+        "u_height_scale": float(params.height_scale),
+        "u_height_offset": float(params.height_offset),
+        "u_normal_tiling": float(shading.normal_tiling),
+        "u_bump": float(shading.bump),
+        "u_light_dir": tuple(float(x) for x in unit(shading.light_dir)),
+        "u_light_color": tuple(float(x) for x in shading.light_color),
+        "u_ambient": tuple(float(x) for x in shading.ambient),
+        "u_albedo": tuple(float(x) for x in shading.albedo),
+        "u_eye": tuple(float(x) for x in eye),
+        "u_fog_color": tuple(float(x) for x in shading.fog_color),
+        "u_fog_density": float(shading.fog_density),
+    }
+
+
+# ------------------------------------------------------------ fragment pass
+
+def uniform_array(shading: TerrainShading, eye) -> np.ndarray:
+    """The fragment stage's uniforms packed for the kernel, (21,) float32.
+
+    eye (3), light_dir (3, normalised), light_color (3), ambient (3),
+    albedo (3), fog_color (3), fog_density, bump, normal_tiling.
+    """
+    vals = [*eye, *unit(shading.light_dir), *shading.light_color, *shading.ambient,
+            *shading.albedo, *shading.fog_color, shading.fog_density, shading.bump,
+            shading.normal_tiling]
+    a = np.asarray(vals, dtype=np.float32)
+    if a.shape != (21,) or not np.isfinite(a).all():
+        raise ValueError("terrain shading: expected finite 3-vectors and scalars")
+    return a
+
+
+@parallel_kernel
+def _shade_terrain(out, tri_id, id_lo, setup, indices, world, normal, uv, normal_map, u, mask,
+                   use_mask):
+    height = tri_id.shape[0]
+    width = tri_id.shape[1]
+    n_tri = indices.shape[0]
+    eye = (u[0], u[1], u[2])
+    light_dir = (u[3], u[4], u[5])
+    light_color = (u[6], u[7], u[8])
+    ambient = (u[9], u[10], u[11])
+    albedo = (u[12], u[13], u[14])
+    fog_color = (u[15], u[16], u[17])
+    fog_density = u[18]
+    bump = u[19]
+    tiling = u[20]
+    for r in prange(height):
+        y = height - r - 0.5
+        for c in range(width):
+            t = tri_id[r, c] - id_lo
+            if t < 0 or t >= n_tri or (use_mask and mask[r, c] == 0):
+                continue
+            b0, b1, b2 = barycentrics(setup, t, c + 0.5, y)
+            f0 = F32(b0)
+            f1 = F32(b1)
+            f2 = F32(b2)
+            i0 = indices[t, 0]
+            i1 = indices[t, 1]
+            i2 = indices[t, 2]
+            p = (f0 * world[i0, 0] + f1 * world[i1, 0] + f2 * world[i2, 0],
+                 f0 * world[i0, 1] + f1 * world[i1, 1] + f2 * world[i2, 1],
+                 f0 * world[i0, 2] + f1 * world[i1, 2] + f2 * world[i2, 2])
+            n = (f0 * normal[i0, 0] + f1 * normal[i1, 0] + f2 * normal[i2, 0],
+                 f0 * normal[i0, 1] + f1 * normal[i1, 1] + f2 * normal[i2, 1],
+                 f0 * normal[i0, 2] + f1 * normal[i1, 2] + f2 * normal[i2, 2])
+            tu = f0 * uv[i0, 0] + f1 * uv[i1, 0] + f2 * uv[i2, 0]
+            tv = f0 * uv[i0, 1] + f1 * uv[i1, 1] + f2 * uv[i2, 1]
+            nm = texture(normal_map, tu * tiling, tv * tiling)
+            col = terrain_shade(p, n, (nm[0], nm[1], nm[2]), eye, light_dir, light_color,
+                                ambient, albedo, fog_color, fog_density, bump)
+            out[r, c, 0] = col[0]
+            out[r, c, 1] = col[1]
+            out[r, c, 2] = col[2]
+            out[r, c, 3] = _ONE
+
+
+def shade_terrain(out, tri_id, id_base, setup, indices, world, normal, uv, normal_map,
+                  shading: TerrainShading, eye, mask=None):
+    """Shade the pixels of ``tri_id`` drawn by the terrain mesh into ``out`` (H, W, 4).
+
+    ``normal_map`` is a :class:`~softgl.texture.Texture2D` (bilinear,
+    repeat); ``setup`` comes from :func:`softgl.raster.triangle_setup`.
+    ``mask`` (H, W) bool or uint8, if given, limits shading to its pixels.
+    """
+    m = _NO_MASK if mask is None else np.ascontiguousarray(mask).view(np.uint8)
+    _shade_terrain(out, tri_id, int(id_base), setup, indices, world, normal, uv, normal_map.data,
+                   uniform_array(shading, eye), m, mask is not None)
+
+
+_NO_MASK = np.ones((1, 1), np.uint8)

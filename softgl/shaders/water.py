@@ -1,0 +1,244 @@
+"""Water (paper section 2): port of ``glsl/water.vert`` and ``glsl/water.frag``.
+
+Vertex stage: a plane grid at the rest level displaced by four waves,
+even ones ``sin``, odd ones ``cos`` of ``k * dot(d, xz) + w * t``.
+
+Fragment stage: the analytic normal of the swell, reflection (eq. 1),
+refraction (eq. 2) and the Fresnel reflectance (eqs. 3-5) mixing the
+reflected light (a planar reflection target sampled in screen space with
+a ripple offset) and the refracted light (a depth-tinted water colour:
+the bed colour absorbed along the refracted path down to the terrain).
+
+Constants (indices of refraction, swell amplitudes and frequencies,
+colours) are the fields of :class:`WaterParams`, all adjustable.
+"""
+
+from __future__ import annotations
+
+from typing import NamedTuple
+
+import numpy as np
+from numba import prange
+
+from .._jit import kernel, parallel_kernel
+from ..glsl import clamp, dot3, length3, mix, normalize3
+from ..optics import fresnel_reflectance, refraction3
+from ..raster import barycentrics
+from ..texture import texture
+
+F32 = np.float32
+
+
+class WaterParams(NamedTuple):
+    """Uniforms of both water stages, with the values of the default scene."""
+
+    level: float = 0.0                # rest height of the water plane
+    # per wave: direction x, direction z, wavenumber k (rad / world unit), angular speed w (rad / s)
+    waves: tuple = ((0.96, 0.28, 1.9, 1.1),
+                    (-0.45, 0.89, 2.7, 1.6),
+                    (0.71, -0.71, 4.3, 2.3),
+                    (0.2, 0.98, 7.1, 3.1))
+    amplitudes: tuple = (0.030, 0.020, 0.010, 0.005)
+    eta1: float = 1.000293            # air
+    eta2: float = 1.333               # water
+    distortion: float = 0.045         # screen-space ripple of the reflection lookup
+    bed_color: tuple = (0.10, 0.16, 0.22)
+    deep_color: tuple = (0.005, 0.025, 0.05)
+    absorption: tuple = (0.9, 0.45, 0.3)  # per world unit of path, red goes first
+    fog_color: tuple = (0.035, 0.06, 0.14)
+    fog_density: float = 0.035
+
+
+def water_grid(size: float, resolution: int) -> tuple[np.ndarray, np.ndarray]:
+    """A square grid of world (x, z) positions (N, 2) float32 and CCW (from above) triangles."""
+    n = int(resolution)
+    if n < 2:
+        raise ValueError(f"water resolution must be at least 2, got {resolution!r}")
+    s = np.linspace(-0.5 * size, 0.5 * size, n)
+    zz, xx = np.meshgrid(s[::-1], s, indexing="ij")  # row j runs from +z (south) to -z (north)
+    xz = np.stack([xx.ravel(), zz.ravel()], axis=1).astype(np.float32)
+    j, i = np.meshgrid(np.arange(n - 1), np.arange(n - 1), indexing="ij")
+    a = (j * n + i).ravel()
+    b, c, d = a + 1, a + n, a + n + 1
+    idx = np.concatenate([np.stack([a, b, d], 1), np.stack([a, d, c], 1)], axis=0)
+    return xz, idx.astype(np.int32)
+
+
+def wave_table(params: WaterParams) -> np.ndarray:
+    """The waves as a (4, 5) float32 table: dx, dz, k, w, amplitude."""
+    waves = np.asarray(params.waves, dtype=np.float32)
+    amps = np.asarray(params.amplitudes, dtype=np.float32)
+    if waves.shape != (4, 4) or amps.shape != (4,):
+        raise ValueError("water: expected 4 waves of (dx, dz, k, w) and 4 amplitudes")
+    if not (np.isfinite(waves).all() and np.isfinite(amps).all()):
+        raise ValueError("water: wave parameters must be finite")
+    return np.ascontiguousarray(np.concatenate([waves, amps[:, None]], axis=1))
+
+
+@kernel
+def swell(waves, x, z, t):
+    """Height of the swell above the rest level at world (x, z), time t (water.vert)."""
+    y = F32(0.0)
+    for i in range(4):
+        phase = waves[i, 2] * (waves[i, 0] * x + waves[i, 1] * z) + waves[i, 3] * t
+        y += waves[i, 4] * (np.sin(phase) if i % 2 == 0 else np.cos(phase))
+    return y
+
+
+@kernel
+def swell_normal(waves, x, z, t):
+    """The analytic unit normal ``normalize(-dy/dx, 1, -dy/dz)`` of the swell (water.frag)."""
+    gx = F32(0.0)
+    gz = F32(0.0)
+    for i in range(4):
+        phase = waves[i, 2] * (waves[i, 0] * x + waves[i, 1] * z) + waves[i, 3] * t
+        dphase = np.cos(phase) if i % 2 == 0 else -np.sin(phase)
+        s = waves[i, 4] * dphase * waves[i, 2]
+        gx += s * waves[i, 0]
+        gz += s * waves[i, 1]
+    return normalize3((-gx, F32(1.0), -gz))
+
+
+@parallel_kernel
+def _water_vertex(xz, waves, level, t, view_proj, pos_clip, world):
+    for k in prange(xz.shape[0]):
+        px = xz[k, 0]
+        pz = xz[k, 1]
+        py = level + swell(waves, px, pz, t)
+        world[k, 0] = px
+        world[k, 1] = py
+        world[k, 2] = pz
+        for r in range(4):
+            pos_clip[k, r] = (view_proj[r, 0] * px + view_proj[r, 1] * py
+                              + view_proj[r, 2] * pz + view_proj[r, 3])
+
+
+def water_vertex(xz, view_proj, t, params: WaterParams = WaterParams()):
+    """Run the vertex stage: (pos_clip (N, 4), world (N, 3)) float32."""
+    xz = np.ascontiguousarray(xz, dtype=np.float32)
+    if xz.ndim != 2 or xz.shape[1] != 2:
+        raise ValueError(f"water grid: expected (N, 2) positions, got {xz.shape}")
+    n = xz.shape[0]
+    pos_clip = np.empty((n, 4), np.float32)
+    world = np.empty((n, 3), np.float32)
+    _water_vertex(xz, wave_table(params), F32(params.level), F32(t),
+                  np.ascontiguousarray(view_proj, dtype=np.float32), pos_clip, world)
+    return pos_clip, world
+
+
+def gl_uniforms(params: WaterParams, view_proj, eye, t, resolution, terrain) -> dict:
+    """The uniforms of water.vert/water.frag for the same inputs as the port.
+
+    ``terrain`` is the :class:`~softgl.shaders.terrain.TerrainParams` of
+    the lake bed.  Matrices are passed column-major, as GLSL stores them.
+    """
+    table = wave_table(params)
+    return {
+        "u_view_proj": np.ascontiguousarray(np.asarray(view_proj, np.float32).T),
+        "u_time": float(t),
+        "u_level": float(params.level),
+        "u_waves": np.ascontiguousarray(table[:, :4]),
+        "u_wave_amp": tuple(float(a) for a in table[:, 4]),
+        "u_resolution": (float(resolution[0]), float(resolution[1])),
+        "u_eye": tuple(float(x) for x in eye),
+        "u_terrain_size": float(terrain.size),
+        "u_height_scale": float(terrain.height_scale),
+        "u_height_offset": float(terrain.height_offset),
+        "u_eta1": float(params.eta1),
+        "u_eta2": float(params.eta2),
+        "u_distortion": float(params.distortion),
+        "u_bed_color": tuple(float(x) for x in params.bed_color),
+        "u_deep_color": tuple(float(x) for x in params.deep_color),
+        "u_absorption": tuple(float(x) for x in params.absorption),
+        "u_fog_color": tuple(float(x) for x in params.fog_color),
+        "u_fog_density": float(params.fog_density),
+    }
+
+
+# ------------------------------------------------------------ fragment pass
+
+def uniform_array(params: WaterParams, eye, terrain) -> np.ndarray:
+    """The fragment stage's uniforms packed for the kernel, (23,) float32.
+
+    eye (3), eta1, eta2, distortion, level, terrain size, height scale,
+    height offset, bed_color (3), deep_color (3), absorption (3),
+    fog_color (3), fog_density.
+    """
+    vals = [*eye, params.eta1, params.eta2, params.distortion, params.level, terrain.size,
+            terrain.height_scale, terrain.height_offset, *params.bed_color, *params.deep_color,
+            *params.absorption, *params.fog_color, params.fog_density]
+    a = np.asarray(vals, dtype=np.float32)
+    if a.shape != (23,) or not np.isfinite(a).all():
+        raise ValueError("water: expected finite 3-vectors and scalars")
+    return a
+
+
+@kernel
+def water_color(p, waves, t, frag_x, frag_y, width, height, reflection, height_map, u):
+    """water.frag for one fragment at world ``p``, window ``(frag_x, frag_y)``: an RGB tuple."""
+    eye = (u[0], u[1], u[2])
+    eta1 = u[3]
+    eta2 = u[4]
+    N = swell_normal(waves, p[0], p[2], t)
+    I = normalize3((p[0] - eye[0], p[1] - eye[1], p[2] - eye[2]))
+    T = refraction3(I, N, eta1, eta2)
+    FR = fresnel_reflectance(-dot3(N, I), eta1, eta2)
+    # Reflected light: the mirrored scene in screen space, rippled by N.
+    ru = frag_x / width + N[0] * u[5]
+    rv = frag_y / height + N[2] * u[5]
+    refl = texture(reflection, ru, rv)
+    # Refracted light: absorbed along the refracted path to the lake bed.
+    size = u[7]
+    hu = p[0] / size + F32(0.5)
+    hv = F32(0.5) - p[2] / size
+    bed = u[9] + u[8] * texture(height_map, hu, hv)[0]
+    depth = max(u[6] - bed, F32(0.0))
+    path = depth / max(-T[1], F32(0.05))
+    fr = F32(1.0) - FR
+    c0 = FR * refl[0] + fr * mix(u[13], u[10], np.exp(-u[16] * path))
+    c1 = FR * refl[1] + fr * mix(u[14], u[11], np.exp(-u[17] * path))
+    c2 = FR * refl[2] + fr * mix(u[15], u[12], np.exp(-u[18] * path))
+    dist = length3((p[0] - eye[0], p[1] - eye[1], p[2] - eye[2]))
+    fog = F32(1.0) - np.exp(-u[22] * dist)
+    return (mix(c0, u[19], fog), mix(c1, u[20], fog), mix(c2, u[21], fog))
+
+
+@parallel_kernel
+def _shade_water(out, tri_id, id_lo, setup, indices, world, waves, t, reflection, height_map, u):
+    height = tri_id.shape[0]
+    width = tri_id.shape[1]
+    n_tri = indices.shape[0]
+    fw = F32(width)
+    fh = F32(height)
+    for r in prange(height):
+        y = height - r - 0.5
+        for c in range(width):
+            k = tri_id[r, c] - id_lo
+            if k < 0 or k >= n_tri:
+                continue
+            b0, b1, b2 = barycentrics(setup, k, c + 0.5, y)
+            f0 = F32(b0)
+            f1 = F32(b1)
+            f2 = F32(b2)
+            i0 = indices[k, 0]
+            i1 = indices[k, 1]
+            i2 = indices[k, 2]
+            p = (f0 * world[i0, 0] + f1 * world[i1, 0] + f2 * world[i2, 0],
+                 f0 * world[i0, 1] + f1 * world[i1, 1] + f2 * world[i2, 1],
+                 f0 * world[i0, 2] + f1 * world[i1, 2] + f2 * world[i2, 2])
+            col = water_color(p, waves, t, F32(c + 0.5), F32(y), fw, fh, reflection, height_map, u)
+            out[r, c, 0] = col[0]
+            out[r, c, 1] = col[1]
+            out[r, c, 2] = col[2]
+            out[r, c, 3] = F32(1.0)
+
+
+def shade_water(out, tri_id, id_base, setup, indices, world, t, reflection, height_map,
+                params: WaterParams, eye, terrain):
+    """Shade the pixels of ``tri_id`` drawn by the water mesh into ``out`` (H, W, 4).
+
+    ``reflection`` is the mirrored pass's colour as a Texture2D (bilinear,
+    clamp to edge); ``height_map`` the terrain heights (bilinear, clamp).
+    """
+    _shade_water(out, tri_id, int(id_base), setup, indices, world, wave_table(params), F32(t),
+                 reflection.data, height_map.data, uniform_array(params, eye, terrain))

@@ -1,0 +1,90 @@
+"""The whole frame: softgl's pipeline against the same pipeline of GLSL originals."""
+
+import numpy as np
+import pytest
+
+from softgl.camera import Camera
+from softgl.scenes import PASSES, ColdPlace
+from softgl.scenes.pipeline import Renderer, render_frame
+from softgl.reference.scene import GLColdPlace
+from tests.conftest import image_report
+
+MAE_MAX = 1.0 / 255.0
+PSNR_MIN = 40.0
+
+
+@pytest.mark.gl
+@pytest.mark.parametrize("t", [0.5, 3.0])
+def test_full_frame_matches_the_glsl_pipeline(gl, t):
+    scene = ColdPlace(width=160, height=90, terrain_resolution=128)
+    ours = Renderer(scene).render(t)
+    ref = GLColdPlace(gl, scene)
+    theirs = ref.render(t)
+    ref.release()
+    mae, _, psnr = image_report(f"full frame t={t}", ours[..., :3], theirs[..., :3])
+    assert mae <= MAE_MAX and psnr >= PSNR_MIN
+
+
+@pytest.mark.gl
+def test_still_camera_frame_matches_the_glsl_pipeline(gl):
+    scene = ColdPlace(width=128, height=72, terrain_resolution=96,
+                      camera=Camera(eye=(3.0, 2.5, 8.0), target=(-1.0, 0.8, -5.0)))
+    ours = Renderer(scene).render(7.25)
+    ref = GLColdPlace(gl, scene)
+    theirs = ref.render(7.25)
+    ref.release()
+    mae, _, psnr = image_report("still camera t=7.25", ours[..., :3], theirs[..., :3])
+    assert mae <= MAE_MAX and psnr >= PSNR_MIN
+
+
+def test_passes_switch_off():
+    base = ColdPlace(width=48, height=27, terrain_resolution=32, water_resolution=8)
+    frames = {}
+    for drop in PASSES:
+        scene = ColdPlace(width=48, height=27, terrain_resolution=32, water_resolution=8,
+                          passes=tuple(p for p in PASSES if p != drop))
+        frames[drop] = Renderer(scene).render(1.0)
+    full = Renderer(base).render(1.0)
+    for drop, img in frames.items():
+        assert not np.array_equal(img, full), f"switching off {drop} changed nothing"
+    nothing = Renderer(ColdPlace(width=48, height=27, terrain_resolution=32, water_resolution=8,
+                                 passes=())).render(1.0)
+    np.testing.assert_array_equal(nothing, np.broadcast_to([0, 0, 0, 1], nothing.shape))
+
+
+def test_render_frame_shape_dtype_and_determinism():
+    a = render_frame(t=1.5, size=(64, 36), terrain_resolution=32, water_resolution=8)
+    b = render_frame(t=1.5, size=(64, 36), terrain_resolution=32, water_resolution=8)
+    assert a.shape == (36, 64, 3) and a.dtype == np.float32
+    np.testing.assert_array_equal(a, b)
+    assert np.isfinite(a).all() and a.min() >= 0.0
+
+
+def test_time_drives_the_frame():
+    r = Renderer(ColdPlace(width=64, height=36, terrain_resolution=32, water_resolution=8))
+    a, b = r.render(1.0), r.render(1.5)
+    for name, sl in (("sky", np.s_[:8]), ("water", np.s_[-8:])):
+        assert not np.array_equal(a[sl], b[sl]), f"the {name} did not move with time"
+
+
+@pytest.mark.parametrize("kw, msg", [
+    (dict(width=0), "at least 1x1"),
+    (dict(width=-5), "at least 1x1"),
+    (dict(width=100000), "too large"),
+    (dict(width=12.5), "whole number"),
+    (dict(passes=("terrain", "clouds")), "unknown pass 'clouds'"),
+    (dict(snow="quick"), "snow must be one of"),
+    (dict(terrain_resolution=1), "terrain_resolution"),
+    (dict(seed=-1), "seed"),
+    (dict(camera=42), "camera must be"),
+])
+def test_bad_scene_options_are_rejected(kw, msg):
+    with pytest.raises(ValueError, match=msg):
+        ColdPlace(**kw)
+
+
+@pytest.mark.parametrize("t", [float("nan"), float("inf"), "soon"])
+def test_bad_times_are_rejected(t):
+    r = Renderer(ColdPlace(width=16, height=9, terrain_resolution=8, water_resolution=4))
+    with pytest.raises(ValueError, match="time must be"):
+        r.render(t)

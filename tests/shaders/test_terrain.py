@@ -1,0 +1,87 @@
+"""Terrain (paper section 3): the port against its GLSL original on llvmpipe."""
+
+import numpy as np
+import pytest
+
+from softgl.camera import Camera
+from softgl.raster import VisibilityBuffer, rasterize, triangle_setup
+from softgl.scenes import ColdPlace
+from softgl.scenes.maps import default_height_map, default_normal_map
+from softgl.scenes.pipeline import Renderer
+from softgl.reference.scene import GLColdPlace
+from softgl.shaders import terrain
+from softgl.texture import Texture2D
+from tests.conftest import image_report
+
+MAE_MAX = 1.0 / 255.0
+PSNR_MIN = 40.0
+
+
+def test_grid_winds_counter_clockwise_seen_from_above():
+    uv, idx = terrain.grid_uv(4)
+    x, z = uv[:, 0], -uv[:, 1]  # world x and z (v runs towards -z)
+    a, b, c = idx[:, 0], idx[:, 1], idx[:, 2]
+    # Seen from above (+y) with x to the right and -z up the page.
+    cross = (x[b] - x[a]) * (-z[c] + z[a]) - (-z[b] + z[a]) * (x[c] - x[a])
+    assert (cross > 0).all()
+    assert idx.shape == (2 * 3 * 3, 3) and idx.max() == 15
+
+
+def test_vertex_height_is_the_neighbourhood_mean():
+    rng = np.random.default_rng(1)
+    h = rng.random((9, 9)).astype(np.float32)
+    uv, _ = terrain.grid_uv(9)
+    params = terrain.TerrainParams(size=8.0, height_scale=1.0, height_offset=0.0, radius=1)
+    _, world, normal = terrain.terrain_vertex(uv, h, np.eye(4), params)
+    # Vertex (i, j) sits on texel (column i, row 8 - j): v = 0 is the bottom row.
+    i, j = 4, 2
+    k = j * 9 + i
+    row = 8 - j
+    expect = h[row - 1:row + 2, i - 1:i + 2].mean()
+    assert world[k, 1] == pytest.approx(expect, abs=1e-6)
+    # A flat map gives vertical normals.
+    _, _, n_flat = terrain.terrain_vertex(uv, np.full((9, 9), 0.5, np.float32), np.eye(4), params)
+    np.testing.assert_allclose(n_flat, [[0, 1, 0]] * 81, atol=1e-7)
+
+
+def test_vertex_normal_tilts_away_from_the_uphill_side():
+    x = np.linspace(0, 1, 16, dtype=np.float32)
+    h = np.tile(x, (16, 1))  # rises towards +x
+    uv, _ = terrain.grid_uv(16)
+    _, _, n = terrain.terrain_vertex(uv, h, np.eye(4), terrain.TerrainParams(radius=1))
+    inner = n.reshape(16, 16, 3)[2:-2, 2:-2]
+    assert (inner[..., 0] < 0).all() and np.allclose(inner[..., 2], 0, atol=1e-6)
+
+
+def test_fully_lit_flat_terrain_matches_the_analytic_colour():
+    # A flat map, no bump and no fog: colour = albedo * (ambient + light * dot(n, l)).
+    sh = terrain.TerrainShading(bump=0.0, fog_density=0.0, light_dir=(0.0, 1.0, 0.0))
+    cam = Camera(eye=(0.0, 6.0, 0.1), target=(0.0, 0.0, 0.0))
+    w, h = 32, 24
+    params = terrain.TerrainParams(size=40.0, height_scale=1.0, height_offset=0.0)
+    uv, idx = terrain.grid_uv(8)
+    hmap = np.full((8, 8), 0.25, np.float32)
+    pos, world, normal = terrain.terrain_vertex(uv, hmap, cam.view_projection(w / h), params)
+    vis = VisibilityBuffer(w, h)
+    rasterize(vis, pos, idx)
+    assert (vis.tri_id >= 0).all()
+    out = np.zeros((h, w, 4), np.float32)
+    nm = Texture2D(default_normal_map(16), filter="linear", wrap="repeat")
+    terrain.shade_terrain(out, vis.tri_id, 0, triangle_setup(pos, idx, w, h), idx, world, normal,
+                          uv, nm, sh, cam.eye)
+    expect = np.array(sh.albedo) * (np.array(sh.ambient) + np.array(sh.light_color))
+    np.testing.assert_allclose(out[..., :3], np.broadcast_to(expect, (h, w, 3)), atol=2e-6)
+
+
+@pytest.mark.gl
+@pytest.mark.parametrize("t", [0.0, 4.0])
+def test_terrain_matches_its_glsl_original(gl, t):
+    scene = ColdPlace(width=160, height=90, terrain_resolution=128, passes=("terrain",))
+    ours = Renderer(scene).render(t)
+    ref = GLColdPlace(gl, scene)
+    theirs = ref.render(t)
+    ref.release()
+    covered = (theirs[..., :3] != 0).any(-1).mean()
+    assert covered > 0.3, "the test camera should see a good part of the terrain"
+    mae, _, psnr = image_report(f"terrain t={t}", ours[..., :3], theirs[..., :3])
+    assert mae <= MAE_MAX and psnr >= PSNR_MIN

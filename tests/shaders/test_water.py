@@ -1,0 +1,99 @@
+"""Water (paper section 2): the port against its GLSL original on llvmpipe."""
+
+import numpy as np
+import pytest
+
+from softgl import optics
+from softgl.camera import Camera
+from softgl.raster import VisibilityBuffer, rasterize, triangle_setup
+from softgl.scenes import ColdPlace
+from softgl.scenes.maps import default_height_map
+from softgl.scenes.pipeline import Renderer
+from softgl.reference.scene import GLColdPlace
+from softgl.shaders import glsl_source, water
+from softgl.shaders.terrain import TerrainParams
+from softgl.texture import Texture2D
+from tests.conftest import image_report
+
+MAE_MAX = 1.0 / 255.0
+PSNR_MIN = 40.0
+
+
+def _render_water(cam, w, h, t, params, reflection_img, height_img, terrain_params):
+    vp = cam.view_projection(w / h)
+    xz, idx = water.water_grid(terrain_params.size, 48)
+    pos, world = water.water_vertex(xz, vp, t, params)
+    vis = VisibilityBuffer(w, h)
+    rasterize(vis, pos, idx)
+    out = np.zeros((h, w, 4), np.float32)
+    out[..., 3] = 1.0
+    refl = Texture2D(reflection_img, filter="linear", wrap="clamp_to_edge")
+    hmap = Texture2D(height_img[:, :, None], filter="linear", wrap="clamp_to_edge")
+    water.shade_water(out, vis.tri_id, 0, triangle_setup(pos, idx, w, h), idx, world, t, refl,
+                      hmap, params, cam.eye, terrain_params)
+    return out, xz, idx, vp
+
+
+def test_swell_normal_is_the_analytic_derivative():
+    table = water.wave_table(water.WaterParams())
+    rng = np.random.default_rng(3)
+    eps = 1e-3
+    for x, z, t in rng.uniform(-10, 10, (20, 3)):
+        n = water.swell_normal(table, x, z, t)
+        dydx = (water.swell(table, x + eps, z, t) - water.swell(table, x - eps, z, t)) / (2 * eps)
+        dydz = (water.swell(table, x, z + eps, t) - water.swell(table, x, z - eps, t)) / (2 * eps)
+        expect = np.array([-dydx, 1.0, -dydz])
+        np.testing.assert_allclose(n, expect / np.linalg.norm(expect), atol=1e-6)
+
+
+def test_head_on_calm_water_reflects_the_normal_incidence_fresnel_fraction():
+    # Looking straight down on still water with a white reflection and a
+    # black lake: the colour is FR at normal incidence, ((n1 - n2) / (n1 + n2))^2.
+    params = water.WaterParams(amplitudes=(0.0, 0.0, 0.0, 0.0), fog_density=0.0,
+                               deep_color=(0.0, 0.0, 0.0), bed_color=(0.0, 0.0, 0.0))
+    cam = Camera(eye=(0.0, 5.0, 0.0), target=(0.0, 0.0, 0.0), up=(0.0, 0.0, -1.0), fov_y=2.0)
+    w = h = 8
+    white = np.ones((h, w, 3), np.float32)
+    out, *_ = _render_water(cam, w, h, 0.0, params, white, np.zeros((4, 4), np.float32),
+                            TerrainParams())
+    r0 = ((params.eta1 - params.eta2) / (params.eta1 + params.eta2)) ** 2
+    np.testing.assert_allclose(out[..., :3], r0, rtol=2e-4)
+    assert out[..., :3].mean() == pytest.approx(
+        float(optics.fresnel_reflectance(np.float32(1.0), np.float32(params.eta1),
+                                         np.float32(params.eta2))), rel=2e-4)
+
+
+@pytest.mark.gl
+@pytest.mark.parametrize("t", [0.0, 2.5])
+def test_water_shader_matches_its_glsl_original(gl, t):
+    # The same synthetic reflection image on both sides isolates the water
+    # shader: distortion, Fresnel mix, refraction tint and fog.
+    w, h = 160, 90
+    cam = Camera(eye=(0.0, 2.0, 9.0), target=(0.0, 0.0, -2.0))
+    params = water.WaterParams()
+    terrain_params = TerrainParams()
+    yy, xx = np.mgrid[0:h, 0:w] / np.array([h, w])[:, None, None]
+    reflection = np.stack([xx, yy, 0.5 + 0.5 * np.sin(12 * xx) * np.cos(9 * yy)], -1).astype(np.float32)
+    height_img = default_height_map(64)
+    ours, xz, idx, vp = _render_water(cam, w, h, t, params, reflection, height_img, terrain_params)
+    uniforms = water.gl_uniforms(params, vp, cam.eye, t, (w, h), terrain_params)
+    textures = {"u_reflection": gl.texture(reflection, filter="linear", wrap="clamp_to_edge"),
+                "u_height": gl.texture(height_img, filter="linear", wrap="clamp_to_edge")}
+    theirs = gl.render_mesh(glsl_source("water.vert"), glsl_source("water.frag"), (w, h),
+                            {"in_xz": xz}, idx, uniforms=uniforms, textures=textures,
+                            clear=(0.0, 0.0, 0.0, 1.0))
+    assert (theirs[..., :3] != 0).any(-1).mean() > 0.4
+    mae, _, psnr = image_report(f"water t={t}", ours[..., :3], theirs[..., :3])
+    assert mae <= MAE_MAX and psnr >= PSNR_MIN
+
+
+@pytest.mark.gl
+def test_reflection_and_water_passes_match_the_glsl_pipeline(gl):
+    scene = ColdPlace(width=160, height=90, terrain_resolution=128,
+                      passes=("reflection", "terrain", "water"))
+    ours = Renderer(scene).render(1.0)
+    ref = GLColdPlace(gl, scene)
+    theirs = ref.render(1.0)
+    ref.release()
+    mae, _, psnr = image_report("reflection+terrain+water", ours[..., :3], theirs[..., :3])
+    assert mae <= MAE_MAX and psnr >= PSNR_MIN
