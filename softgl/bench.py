@@ -1,0 +1,82 @@
+"""``softgl bench``: per-pass timings of softgl and llvmpipe on the same frames.
+
+Both renderers draw the same :class:`~softgl.scenes.ColdPlace` frames (same
+size, geometry, uniforms, times) in the same process, one after the other;
+the first frame of each is a warm-up (compilation, uploads) and is not
+counted.  The table shows the median over the timed frames.
+"""
+
+from __future__ import annotations
+
+import statistics
+import time
+
+PASS_ORDER = ("raster", "reflection", "terrain", "water", "sky", "snow", "frame")
+
+
+def time_renderer(render, times, warmup_t=0.0):
+    """Median seconds per pass of ``render(t, timings)`` over ``times``, after one warm-up."""
+    render(warmup_t, {})
+    runs = []
+    for t in times:
+        d = {}
+        t0 = time.perf_counter()
+        render(t, d)
+        d.setdefault("frame", time.perf_counter() - t0)
+        runs.append(d)
+    keys = [k for k in PASS_ORDER if all(k in r for r in runs)]
+    return {k: statistics.median(r[k] for r in runs) for k in keys}
+
+
+def format_table(rows, columns, title=None):
+    widths = [max(len(str(c)), *(len(str(r[i])) for r in rows)) for i, c in enumerate(columns)]
+    lines = []
+    if title:
+        lines.append(title)
+    lines.append("  ".join(str(c).rjust(w) if i else str(c).ljust(w) for i, (c, w) in enumerate(zip(columns, widths))))
+    lines.append("  ".join("-" * w for w in widths))
+    for r in rows:
+        lines.append("  ".join(str(v).rjust(w) if i else str(v).ljust(w) for i, (v, w) in enumerate(zip(r, widths))))
+    return "\n".join(lines)
+
+
+def run_bench(size=(1280, 720), frames=5, gl=True, still=False, out=print):
+    import numba
+
+    from .camera import Camera
+    from .scenes import ColdPlace
+    from .scenes.pipeline import Renderer
+
+    w, h = size
+    kw = {"camera": Camera(eye=(0.0, 1.7, 9.0), target=(0.0, 0.5, -4.0))} if still else {}
+    scene = ColdPlace(width=w, height=h, **kw)
+    times = [0.5 + 0.7 * i for i in range(max(1, int(frames)))]
+    renderer = Renderer(scene)
+    ours = time_renderer(renderer.render, times)
+    theirs = None
+    gl_name = "llvmpipe"
+    if gl:
+        from .reference import GLUnavailable, open_reference
+        from .reference.scene import GLColdPlace
+
+        try:
+            ref = open_reference()
+            gl_name = ref.renderer
+            glscene = GLColdPlace(ref, scene)
+            theirs = time_renderer(glscene.render, times)
+            glscene.release()
+            ref.release()
+        except GLUnavailable as exc:
+            out(f"(no GL reference: {exc})")
+    rows = []
+    for k in ours:
+        a = ours[k] * 1e3
+        if theirs and k in theirs:
+            b = theirs[k] * 1e3
+            rows.append((k, f"{a:.1f}", f"{b:.1f}", f"{b / a:.1f}x" if a > 0 else "-"))
+        else:
+            rows.append((k, f"{a:.1f}", "-", "-"))
+    title = (f"softgl bench: {w}x{h}, {'still' if still else 'moving'} camera, median of {len(times)} "
+             f"frames, {numba.get_num_threads()} threads; reference: {gl_name}")
+    out(format_table(rows, ("pass", "softgl ms", "llvmpipe ms", "speed-up"), title))
+    return ours, theirs

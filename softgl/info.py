@@ -1,0 +1,98 @@
+"""What ``softgl info`` and ``softgl cache-clear`` report and do."""
+
+from __future__ import annotations
+
+import os
+import pathlib
+import platform
+import sys
+
+
+def cache_dir() -> pathlib.Path | None:
+    """Where Numba caches softgl's compiled kernels (NUMBA_CACHE_DIR, else next to the modules)."""
+    from numba.core import config as nconfig
+
+    if nconfig.CACHE_DIR:
+        return pathlib.Path(nconfig.CACHE_DIR)
+    return None
+
+
+def _package_dir() -> pathlib.Path:
+    return pathlib.Path(__file__).resolve().parent
+
+
+def cached_files() -> list[pathlib.Path]:
+    """softgl's kernel cache files (``*.nbi`` index and ``*.nbc`` code)."""
+    root = cache_dir()
+    files = []
+    if root is None:
+        for d in _package_dir().rglob("__pycache__"):
+            files += [p for p in d.iterdir() if p.suffix in (".nbi", ".nbc")]
+    elif root.exists():
+        for p in root.rglob("*"):
+            if p.suffix in (".nbi", ".nbc") and "softgl" in str(p.relative_to(root)):
+                files.append(p)
+    return sorted(files)
+
+
+def clear_cache() -> int:
+    n = 0
+    for p in cached_files():
+        try:
+            p.unlink()
+            n += 1
+        except FileNotFoundError:
+            pass
+    return n
+
+
+def info_lines() -> list[str]:
+    import numba
+    import numpy
+
+    from . import __version__
+
+    lines = [
+        f"softgl {__version__} ({_package_dir()})",
+        f"python {platform.python_version()} on {platform.system()} {platform.machine()}",
+        f"numpy {numpy.__version__}, numba {numba.__version__}",
+    ]
+    try:
+        import llvmlite.binding as llvm
+
+        cpu = llvm.get_host_cpu_name()
+        lines.append(f"cpu: {cpu}, {os.cpu_count()} logical cores")
+    except Exception:  # pragma: no cover
+        lines.append(f"cpu: {os.cpu_count()} logical cores")
+    from numba.core import config as nconfig
+
+    lines.append(f"threads: {numba.get_num_threads()} (NUMBA_NUM_THREADS={nconfig.NUMBA_NUM_THREADS}, "
+                 f"layer {nconfig.THREADING_LAYER})")
+    root = cache_dir()
+    files = cached_files()
+    size = sum(p.stat().st_size for p in files)
+    where = str(root) if root is not None else f"__pycache__ folders under {_package_dir()}"
+    state = "empty (cold)" if not files else f"{len(files)} files, {size / 1e6:.1f} MB (warm)"
+    lines.append(f"JIT cache: {where}: {state}")
+    lines.append("  set SOFTGL_CACHE_DIR or NUMBA_CACHE_DIR to move it; 'softgl warmup' fills it")
+    try:
+        import moderngl  # noqa: F401
+
+        from .reference import GLUnavailable, open_reference
+
+        try:
+            ref = open_reference()
+            lines.append(f"GL reference: {ref.renderer} ({ref.ctx.info['GL_VERSION']})")
+            ref.release()
+        except GLUnavailable as exc:
+            lines.append(f"GL reference: unavailable ({exc})")
+    except ImportError:
+        lines.append("GL reference: moderngl not installed (pip install 'softgl[gl]')")
+    try:
+        import imageio_ffmpeg
+
+        lines.append(f"video: imageio-ffmpeg {imageio_ffmpeg.__version__} (MP4 export available)")
+    except ImportError:  # pragma: no cover
+        lines.append("video: imageio-ffmpeg not installed (no MP4 export)")
+    lines.append(f"executable: {sys.executable}")
+    return lines
