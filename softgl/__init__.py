@@ -3,13 +3,19 @@
 Images are (H, W, C) float32 NumPy arrays, linear, row 0 at the top; see
 ``docs/conventions.md``.  ``SOFTGL_CACHE_DIR`` (read before Numba is
 imported) moves the on-disk cache of compiled kernels; it sets
-``NUMBA_CACHE_DIR`` unless that is already set.
+``NUMBA_CACHE_DIR`` unless that is already set.  ``SOFTGL_VECTOR_WIDTH``
+(``auto``, ``256`` or ``512``) picks the SIMD width of the kernels; see
+:mod:`softgl._cpu`.
 """
 
 import os as _os
 
 if _os.environ.get("SOFTGL_CACHE_DIR") and not _os.environ.get("NUMBA_CACHE_DIR"):
     _os.environ["NUMBA_CACHE_DIR"] = _os.environ["SOFTGL_CACHE_DIR"]
+
+from ._cpu import choose_vector_width as _choose_vector_width  # noqa: E402
+
+VECTOR_WIDTH = _choose_vector_width()
 
 __version__ = "0.1.0"
 

@@ -66,6 +66,9 @@ def info_lines() -> list[str]:
         lines.append(f"cpu: {os.cpu_count()} logical cores")
     from numba.core import config as nconfig
 
+    from . import VECTOR_WIDTH
+
+    lines.append(f"vector width: {VECTOR_WIDTH}")
     lines.append(f"threads: {numba.get_num_threads()} (NUMBA_NUM_THREADS={nconfig.NUMBA_NUM_THREADS}, "
                  f"layer {nconfig.THREADING_LAYER})")
     root = cache_dir()

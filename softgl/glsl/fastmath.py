@@ -166,6 +166,19 @@ def exp2(x):
     return x if x != x else r          # NaN stays NaN
 
 
+_LOG2E = np.float32(1.4426950408889634)
+
+
+@kernel(inline="always")
+def exp(x):
+    """GLSL ``exp(x)`` (§8.2) as ``exp2(x * log2(e))``, as GPUs compute it.
+
+    Relative error: exp2's 2 ulp plus the rounding of ``x * log2(e)``, which
+    grows as ``|x| ln2 2^-24`` (GLSL allows ``3 + 2|x|`` ulp).
+    """
+    return exp2(x * _LOG2E)
+
+
 @kernel(inline="always")
 def log2(x):
     """GLSL ``log2(x)`` (§8.2) as an inline float32 polynomial."""

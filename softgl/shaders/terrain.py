@@ -20,6 +20,7 @@ from numba import prange
 
 from .._jit import kernel, parallel_kernel
 from ..glsl import clamp, cross3, dot3, length3, mix, normalize3
+from ..glsl import fastmath
 from ..raster import barycentrics
 from ..texture import texture
 
@@ -171,7 +172,7 @@ def terrain_shade(world, n_geom_in, n_map_rgb, eye, sh_light_dir, sh_light_color
                     t[2] * mx + b[2] * my + n_geom[2] * mz))
     diffuse = clamp(dot3(n, sh_light_dir), F32(0.0), _ONE)
     dist = length3((world[0] - eye[0], world[1] - eye[1], world[2] - eye[2]))
-    fog = _ONE - np.exp(-fog_density * dist)
+    fog = _ONE - fastmath.exp(-fog_density * dist)
     r = sh_albedo[0] * (sh_ambient[0] + sh_light_color[0] * diffuse)
     g = sh_albedo[1] * (sh_ambient[1] + sh_light_color[1] * diffuse)
     bl = sh_albedo[2] * (sh_ambient[2] + sh_light_color[2] * diffuse)

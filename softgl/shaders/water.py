@@ -9,6 +9,11 @@ reflected light (a planar reflection target sampled in screen space with
 a ripple offset) and the refracted light (a depth-tinted water colour:
 the bed colour absorbed along the refracted path down to the terrain).
 
+Speed: the sines, cosines and exponentials are the inline float32
+polynomials of :mod:`softgl.glsl.fastmath` (within 2 ulp of the C library,
+far inside GLSL's tolerance), which cost a few multiply-adds where a C
+library call costs tens of nanoseconds per pixel.
+
 Constants (indices of refraction, swell amplitudes and frequencies,
 colours) are the fields of :class:`WaterParams`, all adjustable.
 """
@@ -22,6 +27,7 @@ from numba import prange
 
 from .._jit import kernel, parallel_kernel
 from ..glsl import clamp, dot3, length3, mix, normalize3
+from ..glsl import fastmath
 from ..optics import fresnel_reflectance, refraction3
 from ..raster import barycentrics
 from ..texture import texture
@@ -81,7 +87,7 @@ def swell(waves, x, z, t):
     y = F32(0.0)
     for i in range(4):
         phase = waves[i, 2] * (waves[i, 0] * x + waves[i, 1] * z) + waves[i, 3] * t
-        y += waves[i, 4] * (np.sin(phase) if i % 2 == 0 else np.cos(phase))
+        y += waves[i, 4] * (fastmath.sin(phase) if i % 2 == 0 else fastmath.cos(phase))
     return y
 
 
@@ -92,7 +98,7 @@ def swell_normal(waves, x, z, t):
     gz = F32(0.0)
     for i in range(4):
         phase = waves[i, 2] * (waves[i, 0] * x + waves[i, 1] * z) + waves[i, 3] * t
-        dphase = np.cos(phase) if i % 2 == 0 else -np.sin(phase)
+        dphase = fastmath.cos(phase) if i % 2 == 0 else -fastmath.sin(phase)
         s = waves[i, 4] * dphase * waves[i, 2]
         gx += s * waves[i, 0]
         gz += s * waves[i, 1]
@@ -195,11 +201,11 @@ def water_color(p, waves, t, frag_x, frag_y, width, height, reflection, height_m
     depth = max(u[6] - bed, F32(0.0))
     path = depth / max(-T[1], F32(0.05))
     fr = F32(1.0) - FR
-    c0 = FR * refl[0] + fr * mix(u[13], u[10], np.exp(-u[16] * path))
-    c1 = FR * refl[1] + fr * mix(u[14], u[11], np.exp(-u[17] * path))
-    c2 = FR * refl[2] + fr * mix(u[15], u[12], np.exp(-u[18] * path))
+    c0 = FR * refl[0] + fr * mix(u[13], u[10], fastmath.exp(-u[16] * path))
+    c1 = FR * refl[1] + fr * mix(u[14], u[11], fastmath.exp(-u[17] * path))
+    c2 = FR * refl[2] + fr * mix(u[15], u[12], fastmath.exp(-u[18] * path))
     dist = length3((p[0] - eye[0], p[1] - eye[1], p[2] - eye[2]))
-    fog = F32(1.0) - np.exp(-u[22] * dist)
+    fog = F32(1.0) - fastmath.exp(-u[22] * dist)
     return (mix(c0, u[19], fog), mix(c1, u[20], fog), mix(c2, u[21], fog))
 
 

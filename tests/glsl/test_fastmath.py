@@ -28,8 +28,10 @@ def _apply1(which, x, out):
             out[i] = fm.log2(x[i])
         elif which == 2:
             out[i] = fm.sin(x[i])
-        else:
+        elif which == 3:
             out[i] = fm.cos(x[i])
+        else:
+            out[i] = fm.exp(x[i])
 
 
 @kernel
@@ -38,7 +40,7 @@ def _apply_pow(x, y, out):
         out[i] = fm.pow(x[i], y[i])
 
 
-_WHICH = {"exp2": 0, "log2": 1, "sin": 2, "cos": 3}
+_WHICH = {"exp2": 0, "log2": 1, "sin": 2, "cos": 3, "exp": 4}
 
 
 def fast(name, x):
@@ -78,6 +80,10 @@ def _log_uniform(lo, hi, n=100_000):
 CASES = [
     ("exp2", _uniform(-126.0, 127.99), np.exp2, "ulp", 2.0),
     ("exp2", _uniform(-1.0, 1.0), np.exp2, "ulp", 2.0),
+    # exp(x) = exp2(x log2 e): exp2's 2 ulp plus the rounding of the product,
+    # which grows with |x|; GLSL's own bound is 3 + 2|x| ulp.
+    ("exp", _uniform(-1.0, 1.0), np.exp, "ulp", 3.0 + 2.0),
+    ("exp", _uniform(-20.0, 0.0), np.exp, "ulp", 3.0 + 2.0 * 20.0),
     ("log2", _log_uniform(0.5, 2.0), np.log2, "abs", 2.0 ** -22),
     ("log2", _log_uniform(1.2e-38, 0.5), np.log2, "ulp", 2.0),
     ("log2", _log_uniform(2.0, 3.0e38), np.log2, "ulp", 2.0),
