@@ -122,6 +122,10 @@ class Renderer:
             needed = id_range_mask(vis.tri_id, n_terrain, n_terrain + n_water, rx, ry)
             rvis = self.vis_reflection
             rvis.clear()
+            # Depth 0 (the near plane) where no water looks: every fragment
+            # there fails the depth test, and the rasterizer's per-tile
+            # early-z skips the tiles that lie wholly outside, as a stencil would.
+            np.copyto(rvis.depth, np.float32(0.0), where=~needed)
             eye_m = fi.mirror.world_basis()[0]
             if "terrain" in passes:
                 mgeo = self._terrain(self.reflection, rvis, fi.mirror_view_proj, eye_m)

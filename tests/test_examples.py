@@ -1,0 +1,46 @@
+"""The examples run as a user would run them, and produce the images they promise."""
+
+import os
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+from PIL import Image
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+
+
+def _run(args, cwd):
+    env = dict(os.environ)
+    env["PYTHONPATH"] = os.pathsep.join(p for p in (ROOT, env.get("PYTHONPATH")) if p)
+    return subprocess.run([sys.executable, *args], cwd=cwd, env=env, capture_output=True,
+                          text=True, timeout=600)
+
+
+@pytest.mark.parametrize("name, size", [("shadertoy", (480, 270)), ("textured_mesh", (400, 300)),
+                                        ("render_to_texture", (320, 240))])
+def test_shader_examples_render(tmp_path, name, size):
+    out = tmp_path / f"{name}.png"
+    r = _run([os.path.join(ROOT, "examples", f"{name}.py"), str(out)], tmp_path)
+    assert r.returncode == 0, r.stderr
+    img = np.asarray(Image.open(out).convert("RGB"), np.float64)
+    assert img.shape == (size[1], size[0], 3)
+    assert img.std() > 10, "the example should draw something, not a flat image"
+
+
+def test_textured_cube_faces_are_lit_differently(tmp_path):
+    out = tmp_path / "cube.png"
+    assert _run([os.path.join(ROOT, "examples", "textured_mesh.py"), str(out)], tmp_path).returncode == 0
+    img = np.asarray(Image.open(out).convert("RGB"), np.float64)
+    # Top (y), right (+x) and left (+z) faces of the cube, light (0.5, 0.8, 0.3):
+    # brightness ambient + n.l = 0.95, 0.65 and 0.45 of the texture's colour.
+    top, right, left = img[60:80, 190:210].mean(), img[140:160, 270:290].mean(), img[140:160, 110:130].mean()
+    assert top > right > left
+
+
+def test_property_test_example_passes(tmp_path):
+    r = _run(["-m", "pytest", "-q", "-p", "no:cacheprovider",
+              os.path.join(ROOT, "examples", "test_shader_math.py")], tmp_path)
+    assert r.returncode == 0, r.stdout + r.stderr
+    assert "4 passed" in r.stdout
