@@ -16,8 +16,12 @@ TILE_SIZE = 64
 #: LLVM fast-math flags used by every kernel. ``nnan`` and ``ninf`` are left
 #: out on purpose so NaN and infinity checks survive optimisation; ``reassoc``
 #: is left out so results do not depend on how LLVM chose to vectorise a
-#: reduction (frames stay bit-identical across builds and thread counts).
-FASTMATH = frozenset({"nsz", "arcp", "contract", "afn"})
+#: reduction; ``contract`` (fusing a multiply and an add into an FMA) is left
+#: out because Numba's JIT and the object code it writes to the disk cache
+#: fuse differently: with it, a kernel compiled in this process and the same
+#: kernel loaded from the cache in the next disagree in the last bit, and
+#: frames would depend on whether the cache was warm (measured on the aurora).
+FASTMATH = frozenset({"nsz", "arcp", "afn"})
 
 #: The largest framebuffer side the library accepts (GL_MAX_VIEWPORT_DIMS of
 #: llvmpipe is 16384).
