@@ -35,7 +35,7 @@ class Framebuffer:
     def __init__(self, width: int, height: int, depth: bool = True):
         try:
             w, h = int(width), int(height)
-        except (TypeError, ValueError):
+        except (TypeError, ValueError, OverflowError):
             raise ValueError(f"Framebuffer size must be integers, got {width!r} x {height!r}") from None
         if w != width or h != height or not (1 <= w <= config.MAX_FRAMEBUFFER_SIZE) \
                 or not (1 <= h <= config.MAX_FRAMEBUFFER_SIZE):

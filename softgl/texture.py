@@ -389,7 +389,10 @@ def _filters(filter, has_mips):
 
 
 def _wraps(wrap):
-    pair = (wrap, wrap) if isinstance(wrap, str) else tuple(wrap)
+    try:
+        pair = (wrap, wrap) if isinstance(wrap, str) else tuple(wrap)
+    except TypeError:
+        pair = ()
     if len(pair) != 2 or any(str(m).lower() not in WRAPS for m in pair):
         raise ValueError(f"wrap must be one of {sorted(WRAPS)} or a pair of them, got {wrap!r}")
     return WRAPS[str(pair[0]).lower()], WRAPS[str(pair[1]).lower()]
@@ -420,6 +423,9 @@ class Texture2D:
     def __init__(self, image, filter="linear", wrap="repeat", mipmaps=False, *, _share=False):
         img = _as_image(image)
         self.height, self.width, self.channels = img.shape
+        if not (mipmaps is True or mipmaps is False or mipmaps is None
+                or isinstance(mipmaps, (list, tuple))):
+            raise ValueError(f"mipmaps must be True, False or a list of level images, got {mipmaps!r}")
         has_mips = bool(mipmaps is True or (mipmaps is not False and mipmaps is not None and len(mipmaps)))
         self.min_filter, self.mag_filter = _filters(filter, has_mips)
         self.wrap_s, self.wrap_t = _wraps(wrap)
@@ -480,6 +486,8 @@ class TextureCube:
     def __init__(self, faces, filter="linear", mipmaps=False):
         if isinstance(faces, np.ndarray) and faces.ndim in (3, 4):
             faces = list(faces)
+        if faces is None or isinstance(faces, (str, bytes)) or not hasattr(faces, "__iter__"):
+            raise ValueError(f"a cube map needs a list of 6 face images, got {type(faces).__name__}")
         faces = [_as_image(f, f"face {k}") for k, f in enumerate(faces)]
         if len(faces) != 6:
             raise ValueError(f"a cube map needs 6 faces, got {len(faces)}")
@@ -503,6 +511,8 @@ class TextureCube:
     def sample(self, directions) -> np.ndarray:
         """Sample at (..., 3) directions at level 0: (..., 4) float32."""
         d = np.asarray(directions, np.float32)
+        if d.ndim < 1 or d.shape[-1] != 3:
+            raise ValueError(f"directions must be (..., 3), got shape {d.shape}")
         flat = np.ascontiguousarray(d.reshape(-1, 3))
         out = np.empty((flat.shape[0], 4), np.float32)
         _sample_cube_many(self.data, flat, out)

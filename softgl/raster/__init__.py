@@ -141,7 +141,7 @@ def _check_size(width, height):
     try:
         w = int(width)
         h = int(height)
-    except (TypeError, ValueError):
+    except (TypeError, ValueError, OverflowError):
         raise ValueError(f"size must be integers, got {width!r} x {height!r}") from None
     if w != width or h != height or not (1 <= w <= config.MAX_FRAMEBUFFER_SIZE) \
             or not (1 <= h <= config.MAX_FRAMEBUFFER_SIZE):
@@ -152,11 +152,14 @@ def _check_size(width, height):
 
 def _check_geometry(pos_clip, indices):
     """Validate (N, 4) float32 positions and (T, 3) int32 indices; return contiguous arrays."""
-    if not isinstance(pos_clip, np.ndarray) or pos_clip.ndim != 2 or pos_clip.shape[1] != 4:
+    for name, arr in (("pos_clip", pos_clip), ("indices", indices)):
+        if not isinstance(arr, np.ndarray):
+            raise ValueError(f"{name} must be a NumPy array, got {type(arr).__name__}")
+    if pos_clip.ndim != 2 or pos_clip.shape[1] != 4:
         raise ValueError(f"pos_clip must be an (N, 4) array, got shape {np.shape(pos_clip)}")
     if pos_clip.dtype != np.float32:
         raise ValueError(f"pos_clip must be float32, got {pos_clip.dtype}")
-    if not isinstance(indices, np.ndarray) or indices.ndim != 2 or indices.shape[1] != 3:
+    if indices.ndim != 2 or indices.shape[1] != 3:
         raise ValueError(f"indices must be a (T, 3) array, got shape {np.shape(indices)}")
     if indices.dtype != np.int32:
         raise ValueError(f"indices must be int32, got {indices.dtype}")
@@ -205,6 +208,19 @@ def _prepare(pos_clip, indices, width, height, cull_back, tile=config.TILE_SIZE)
     return Pieces(edges, bbox, zplane, ids, tile_start, tile_items, ntx, nty, npieces)
 
 
+def _check_id_base(id_base, triangles):
+    """``id_base`` as an int such that every id ``id_base + t`` fits int32."""
+    try:
+        base = int(id_base)
+    except (TypeError, ValueError, OverflowError):
+        raise ValueError(f"id_base must be a whole number, got {id_base!r}") from None
+    if isinstance(id_base, (bool, np.bool_)) or base != id_base:
+        raise ValueError(f"id_base must be a whole number, got {id_base!r}")
+    if base < 0 or base + triangles > np.iinfo(np.int32).max:
+        raise ValueError(f"id_base {base} + {triangles} triangles does not fit int32 ids")
+    return base
+
+
 def _depth_func(depth_func):
     try:
         return DEPTH_FUNCS[str(depth_func).lower()]
@@ -232,9 +248,7 @@ def rasterize(vis: VisibilityBuffer, pos_clip, indices, *, cull_back=False, dept
                              f"{np.dtype(dtype)} array")
     pos_clip, indices = _check_geometry(pos_clip, indices)
     func = _depth_func(depth_func)
-    id_base = int(id_base)
-    if id_base < 0 or id_base + indices.shape[0] > np.iinfo(np.int32).max:
-        raise ValueError(f"id_base {id_base} + {indices.shape[0]} triangles does not fit int32 ids")
+    id_base = _check_id_base(id_base, indices.shape[0])
     pieces = _prepare(pos_clip, indices, vis.width, vis.height, cull_back)
     if pieces.count:
         raster_tiles(pieces.tile_start, pieces.tile_items, pieces.edges, pieces.bbox, pieces.zplane,

@@ -207,7 +207,20 @@ def _color_target(target):
     if not isinstance(color, np.ndarray) or color.ndim != 3 or color.shape[2] != 4 \
             or color.dtype != np.float32 or not color.flags.c_contiguous:
         raise ValueError("target must be a Framebuffer or a C-contiguous (H, W, 4) float32 array")
+    if not color.flags.writeable:
+        raise ValueError("target's colour array is read-only")
     return color
+
+
+def _check_fragment(fragment):
+    # Numba types its function arguments: a plain Python function (or None)
+    # would fail deep inside the compiler with a typing error.
+    import inspect
+
+    if fragment is None or not callable(fragment) or inspect.isfunction(fragment) \
+            or inspect.ismethod(fragment) or inspect.isbuiltin(fragment):
+        kind = "a plain Python function" if callable(fragment) else repr(fragment)
+        raise ValueError(f"fragment must be a Numba-compiled function (@numba.njit), got {kind}")
 
 
 def draw(framebuffer, pos_clip, varyings, indices, fragment, uniforms=(), *, blend=None,
@@ -225,6 +238,7 @@ def draw(framebuffer, pos_clip, varyings, indices, fragment, uniforms=(), *, ble
     color = _color_target(framebuffer)
     height, width = color.shape[:2]
     depth = getattr(framebuffer, "depth", None)
+    _check_fragment(fragment)
     pos_clip, indices = _check_geometry(pos_clip, indices)
     if varyings is None:
         varyings = np.zeros((pos_clip.shape[0], 0), np.float32)
@@ -240,8 +254,10 @@ def draw(framebuffer, pos_clip, varyings, indices, fragment, uniforms=(), *, ble
     use_depth = bool(depth_test) and depth is not None
     if depth is None:
         depth = np.ones((1, 1), np.float32)
-    elif depth.shape != (height, width) or depth.dtype != np.float32:
-        raise ValueError(f"depth attachment must be ({height}, {width}) float32")
+    elif not isinstance(depth, np.ndarray) or depth.shape != (height, width) \
+            or depth.dtype != np.float32 or not depth.flags.c_contiguous or not depth.flags.writeable:
+        raise ValueError(f"depth attachment must be a writeable C-contiguous ({height}, {width}) "
+                         "float32 array or None")
     mode = _blend_mode(blend)
     pieces = _prepare(pos_clip, indices, width, height, cull_back)
     if not pieces.count:
@@ -261,4 +277,5 @@ def shade_fullscreen(target, fragment, uniforms=(), *, blend=None):
     (H, W, 4) float32 array.  ``x, y`` are ``gl_FragCoord.xy``.
     """
     color = _color_target(target)
+    _check_fragment(fragment)
     _run_parts(_fullscreen_rows, fragment, uniforms, _blend_mode(blend), color)

@@ -206,12 +206,23 @@ def interpolate(vis, setup, indices, varyings, *, id_base=0, fill=0.0):
     tests and simple passes; shading kernels inline the same arithmetic.
     """
     tri_id = getattr(vis, "tri_id", vis)
+    if not isinstance(tri_id, np.ndarray) or tri_id.ndim != 2 or tri_id.dtype != np.int32:
+        raise ValueError("vis must be a VisibilityBuffer or an (H, W) int32 tri_id array")
+    varyings = np.asarray(varyings)
+    if not (np.issubdtype(varyings.dtype, np.floating) or np.issubdtype(varyings.dtype, np.integer)):
+        raise ValueError(f"varyings must be a numeric (N, V) array, got dtype {varyings.dtype}")
     varyings = np.ascontiguousarray(varyings, dtype=np.float32)
     if varyings.ndim == 1:
         varyings = varyings[:, None]
-    indices = np.ascontiguousarray(indices, dtype=np.int32)
+    if varyings.ndim != 2:
+        raise ValueError(f"varyings must be (N, V) or (N,), got shape {varyings.shape}")
+    indices = np.asarray(indices)
+    if indices.ndim != 2 or indices.shape[1] != 3 or not np.issubdtype(indices.dtype, np.integer):
+        raise ValueError(f"indices must be a (T, 3) integer array, got {indices.dtype} {indices.shape}")
     if indices.size and (indices.min() < 0 or indices.max() >= varyings.shape[0]):
         raise ValueError(f"indices must lie in [0, {varyings.shape[0]}) (the rows of varyings)")
+    indices = np.ascontiguousarray(indices, dtype=np.int32)
+    setup = np.asarray(setup)
     if setup.shape != (indices.shape[0], 9):
         raise ValueError(f"setup must be ({indices.shape[0]}, 9), got {setup.shape}")
     out = np.full(tri_id.shape + (varyings.shape[1],), fill, np.float32)

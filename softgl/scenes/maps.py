@@ -129,11 +129,15 @@ def _read_image(path: str | os.PathLike, what: str) -> np.ndarray:
                 arr = np.asarray(im, dtype=np.float64) / 255.0
     except FileNotFoundError:
         raise ValueError(f"{what}: no such file: {os.fspath(path)!r}") from None
-    except (UnidentifiedImageError, OSError, SyntaxError) as exc:
+    except Image.DecompressionBombError as exc:
+        raise ValueError(f"{what}: {os.fspath(path)!r} is too large to read ({exc})") from None
+    except (UnidentifiedImageError, OSError, SyntaxError, ValueError) as exc:
         raise ValueError(f"{what}: {os.fspath(path)!r} is not a readable image ({exc})") from None
     if arr.size == 0 or min(arr.shape[:2]) < 2:
         raise ValueError(f"{what}: {os.fspath(path)!r} is too small ({arr.shape[1]}x{arr.shape[0]}); "
                          "need at least 2x2 pixels")
+    if not np.isfinite(arr).all():
+        raise ValueError(f"{what}: {os.fspath(path)!r} contains NaN or infinite values")
     return arr
 
 
@@ -154,6 +158,11 @@ def load_normal_map(path: str | os.PathLike) -> np.ndarray:
     return arr[..., :3].astype(np.float32)
 
 
+def _check_real(arr, what):
+    if not (np.issubdtype(arr.dtype, np.integer) or np.issubdtype(arr.dtype, np.floating)):
+        raise ValueError(f"{what}: expected a numeric array, got dtype {arr.dtype}")
+
+
 def as_height_map(value) -> np.ndarray:
     """A height map from a path or an array, validated: (H, W) float32 in [0, 1]."""
     if isinstance(value, (str, os.PathLike)):
@@ -163,8 +172,7 @@ def as_height_map(value) -> np.ndarray:
         arr = arr[..., 0]
     if arr.ndim != 2 or min(arr.shape) < 2:
         raise ValueError(f"height map: expected an (H, W) array with H, W >= 2, got shape {arr.shape}")
-    if not np.issubdtype(arr.dtype, np.number):
-        raise ValueError(f"height map: expected a numeric array, got dtype {arr.dtype}")
+    _check_real(arr, "height map")
     if np.issubdtype(arr.dtype, np.integer):
         arr = arr / float(np.iinfo(arr.dtype).max)
     arr = np.asarray(arr, dtype=np.float32)
@@ -180,6 +188,7 @@ def as_normal_map(value) -> np.ndarray:
     arr = np.asarray(value)
     if arr.ndim != 3 or arr.shape[-1] not in (3, 4) or min(arr.shape[:2]) < 2:
         raise ValueError(f"normal map: expected an (H, W, 3) array with H, W >= 2, got shape {arr.shape}")
+    _check_real(arr, "normal map")
     if np.issubdtype(arr.dtype, np.integer):
         arr = arr / float(np.iinfo(arr.dtype).max)
     arr = np.asarray(arr[..., :3], dtype=np.float32)
