@@ -107,19 +107,20 @@ def assemble_video(paths, out: str, fps: float) -> str:
     return out
 
 
-def animate(scene, out: str, *, start: float = 0.0, frames: int = 48, fps: float = 24.0,
-            resume: bool = False, progress: bool = True) -> str:
-    """Render ``frames`` frames from time ``start`` at ``fps`` to ``out``.
+def plan(scene, out, start, frames, fps):
+    """Validate an animation request; return ``(times, frame folder, is_video)``.
 
-    ``out`` is a folder (PNG sequence), or a ``.gif`` / ``.mp4`` file.
-    Returns ``out``.
+    ``out`` is a folder (PNG sequence) or a ``.gif`` / ``.mp4`` file, whose
+    frames go to the hidden folder ``.NAME.frames/`` beside it.
     """
-    if isinstance(frames, bool) or int(frames) != frames or frames < 1:
+    if isinstance(frames, bool) or not isinstance(frames, (int, np.integer, float)) \
+            or not np.isfinite(frames) or int(frames) != frames or frames < 1:
         raise ValueError(f"frames must be a whole number >= 1, got {frames!r}")
     if not (np.isfinite(fps) and fps > 0):
         raise ValueError(f"fps must be a positive number, got {fps!r}")
     if not np.isfinite(start):
         raise ValueError(f"start must be finite, got {start!r}")
+    out = os.fspath(out)
     times = frame_times(float(start), int(frames), float(fps))
     ext = os.path.splitext(out)[1].lower()
     parent = os.path.dirname(os.path.abspath(out.rstrip("/\\") or "."))
@@ -130,14 +131,24 @@ def animate(scene, out: str, *, start: float = 0.0, frames: int = 48, fps: float
     if ext in VIDEO_SUFFIXES:
         if ext == ".mp4" and (scene.width % 2 or scene.height % 2):
             raise ValueError(f"MP4 (yuv420p) needs an even width and height, got {scene.width}x{scene.height}")
-        folder = os.path.join(parent, f".{os.path.basename(out)}.frames")
-        paths = render_frames(scene, folder, times, resume=resume, progress=progress)
-        assemble_video(paths, out, fps)
-        shutil.rmtree(folder, ignore_errors=True)
-        return out
+        return times, os.path.join(parent, f".{os.path.basename(out)}.frames"), True
     if ext:
         raise ValueError(f"animate writes a folder of PNGs, a .gif or a .mp4; got {out!r}")
     if os.path.exists(out) and not os.path.isdir(out):
         raise ValueError(f"{out!r} exists and is not a folder")
-    render_frames(scene, out, times, resume=resume, progress=progress)
+    return times, os.path.abspath(out), False
+
+
+def animate(scene, out: str, *, start: float = 0.0, frames: int = 48, fps: float = 24.0,
+            resume: bool = False, progress: bool = True) -> str:
+    """Render ``frames`` frames from time ``start`` at ``fps`` to ``out``.
+
+    ``out`` is a folder (PNG sequence), or a ``.gif`` / ``.mp4`` file.
+    Returns ``out``.
+    """
+    times, folder, is_video = plan(scene, out, start, frames, fps)
+    paths = render_frames(scene, folder, times, resume=resume, progress=progress)
+    if is_video:
+        assemble_video(paths, out, fps)
+        shutil.rmtree(folder, ignore_errors=True)
     return out

@@ -12,6 +12,8 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
+from .transform import look_at, mirror_about_plane, perspective
+
 
 def _vec3(v, name):
     a = np.asarray(v, dtype=np.float64).reshape(-1)
@@ -84,11 +86,7 @@ class Camera:
     # ---------------------------------------------------------- matrices
     def view(self) -> np.ndarray:
         """World -> eye matrix (4, 4), the mirror reflection applied first."""
-        right, up, fwd = self.basis()
-        eye = np.asarray(self.eye, float)
-        v = np.eye(4)
-        v[0, :3], v[1, :3], v[2, :3] = right, up, -fwd
-        v[:3, 3] = -v[:3, :3] @ eye
+        v = look_at(self.eye, self.target, self.up)
         if self.mirror_y is not None:
             v = v @ mirror_matrix(self.mirror_y)
         return v
@@ -100,14 +98,7 @@ class Camera:
         the mirror plane, so clipping removes everything below the mirror:
         the reflection shows only what is above the water.
         """
-        f = 1.0 / self.tan_half_fov
-        n, fa = float(self.near), float(self.far)
-        p = np.zeros((4, 4))
-        p[0, 0] = f / aspect
-        p[1, 1] = f
-        p[2, 2] = (fa + n) / (n - fa)
-        p[2, 3] = 2.0 * fa * n / (n - fa)
-        p[3, 2] = -1.0
+        p = perspective(self.fov_y, aspect, self.near, self.far)
         if self.mirror_y is not None:
             p = oblique_near_plane(p, self.view(), np.array([0.0, 1.0, 0.0, -self.mirror_y]))
         return p
@@ -123,11 +114,8 @@ class Camera:
 
 
 def mirror_matrix(plane_y: float) -> np.ndarray:
-    """Reflection about the plane y = plane_y as a (4, 4) matrix."""
-    m = np.eye(4)
-    m[1, 1] = -1.0
-    m[1, 3] = 2.0 * plane_y
-    return m
+    """Reflection about the horizontal plane y = plane_y as a (4, 4) matrix."""
+    return mirror_about_plane((0.0, 1.0, 0.0), (0.0, float(plane_y), 0.0))
 
 
 def oblique_near_plane(proj: np.ndarray, view: np.ndarray, plane_world: np.ndarray) -> np.ndarray:

@@ -50,7 +50,7 @@ from collections import OrderedDict
 
 import numpy as np
 
-from .animate import VIDEO_SUFFIXES, assemble_video, frame_name, frame_ok, frame_times
+from .animate import assemble_video, frame_name, frame_ok, plan
 from .image import atomic_path, save_image, to_uint8
 
 __all__ = ["FramesFailed", "render_animation", "frames_to_render", "float_frame_name"]
@@ -114,37 +114,6 @@ def frames_to_render(folder: str, frames: int, width: int, height: int, *,
         if not ok:
             todo.append(i)
     return todo
-
-
-def _check_request(scene, out, start, frames, fps):
-    """Validate an animation request as :func:`softgl.animate.animate` does.
-
-    Returns ``(times, frame folder, is_video)``.
-    """
-    if isinstance(frames, bool) or not isinstance(frames, (int, np.integer, float)) \
-            or not np.isfinite(frames) or int(frames) != frames or frames < 1:
-        raise ValueError(f"frames must be a whole number >= 1, got {frames!r}")
-    if not (np.isfinite(fps) and fps > 0):
-        raise ValueError(f"fps must be a positive number, got {fps!r}")
-    if not np.isfinite(start):
-        raise ValueError(f"start must be finite, got {start!r}")
-    out = os.fspath(out)
-    times = frame_times(float(start), int(frames), float(fps))
-    ext = os.path.splitext(out)[1].lower()
-    parent = os.path.dirname(os.path.abspath(out.rstrip("/\\") or "."))
-    if not os.path.isdir(parent):
-        raise ValueError(f"output folder does not exist: {parent}")
-    if not os.access(parent, os.W_OK):
-        raise ValueError(f"output folder is not writable: {parent}")
-    if ext in VIDEO_SUFFIXES:
-        if ext == ".mp4" and (scene.width % 2 or scene.height % 2):
-            raise ValueError(f"MP4 (yuv420p) needs an even width and height, got {scene.width}x{scene.height}")
-        return times, os.path.join(parent, f".{os.path.basename(out)}.frames"), True
-    if ext:
-        raise ValueError(f"animate writes a folder of PNGs, a .gif or a .mp4; got {out!r}")
-    if os.path.exists(out) and not os.path.isdir(out):
-        raise ValueError(f"{out!r} exists and is not a folder")
-    return times, os.path.abspath(out), False
 
 
 def _scene_payload(scene) -> tuple[bytes, str]:
@@ -335,7 +304,7 @@ def render_animation(scene, out, *, start: float = 0.0, frames: int = 48, fps: f
     if numba_threads is not None and (isinstance(numba_threads, bool) or numba_threads < 1
                                       or not isinstance(numba_threads, (int, np.integer))):
         raise ValueError(f"numba_threads must be a whole number >= 1, got {numba_threads!r}")
-    times, folder, video = _check_request(scene, out, start, frames, fps)
+    times, folder, video = plan(scene, out, start, frames, fps)
     if given == 0 and not save_float and frame_hook is None:
         from .animate import animate
 

@@ -75,13 +75,9 @@ class Framebuffer:
         conversion); ``srgb=True`` encodes linear values with the sRGB curve
         first (alpha stays linear).  NaN becomes 0.
         """
-        from .image import srgb_encode
+        from .image import to_uint8
 
-        x = np.nan_to_num(self.color.astype(np.float64), nan=0.0, posinf=1.0, neginf=0.0)
-        x = np.clip(x, 0.0, 1.0)
-        if srgb:
-            x[..., :3] = srgb_encode(x[..., :3])
-        return np.floor(x * 255.0 + 0.5).astype(np.uint8)
+        return to_uint8(self.color, srgb=srgb)
 
     def color_texture(self, filter="linear", wrap="clamp_to_edge", mipmaps=False):
         """A Texture2D over the colour attachment (render-to-texture); see the module docstring."""

@@ -40,13 +40,18 @@ def srgb_encode(linear: np.ndarray) -> np.ndarray:
 def to_uint8(img, *, srgb: bool = False) -> np.ndarray:
     """An (H, W, C) float image as uint8: clamp to [0, 1], optional sRGB, round to nearest.
 
-    NaN becomes 0.  Integer images are returned unchanged if already uint8.
+    GL's float-to-unorm8 conversion.  ``srgb=True`` encodes the colour
+    channels with the sRGB curve (a fourth, alpha channel stays linear).
+    NaN becomes 0.  A uint8 image is returned as a copy.
     """
     a = _check_image(img)
     if a.dtype == np.uint8:
         return a.copy()
-    x = np.nan_to_num(np.asarray(a, dtype=np.float64), nan=0.0, posinf=1.0, neginf=0.0)
-    x = srgb_encode(x) if srgb else np.clip(x, 0.0, 1.0)
+    x = np.clip(np.nan_to_num(np.asarray(a, dtype=np.float64), nan=0.0, posinf=1.0, neginf=0.0),
+                0.0, 1.0)
+    if srgb:
+        c = min(x.shape[2], 3)
+        x[..., :c] = srgb_encode(x[..., :c])
     return np.floor(x * 255.0 + 0.5).astype(np.uint8)
 
 

@@ -20,7 +20,7 @@ The frame, as the paper's FBO pipeline composes it::
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field, fields, replace
+from dataclasses import dataclass, field
 from typing import Callable, NamedTuple
 
 import numpy as np

@@ -26,7 +26,7 @@ import numpy as np
 from numba import prange
 
 from .._jit import kernel, parallel_kernel
-from ..glsl import clamp, dot3, length3, mix, normalize3
+from ..glsl import dot3, length3, mix, normalize3
 from ..glsl import fastmath
 from ..optics import fresnel_reflectance, refraction3
 from ..raster import barycentrics
