@@ -28,6 +28,15 @@ def test_png_round_trip_is_top_row_first(tmp_path):
     assert (back[0, :, 0] == 255).all() and (back[1:, :, 0] == 0).all()
 
 
+def test_written_files_get_ordinary_permissions(tmp_path):
+    old = os.umask(0o022)
+    try:
+        p = save_image(tmp_path / "perm.png", np.zeros((2, 2, 3), np.float32))
+    finally:
+        os.umask(old)
+    assert os.stat(p).st_mode & 0o777 == 0o644
+
+
 def test_npy_keeps_the_float_data(tmp_path):
     img = np.random.default_rng(0).random((5, 6, 4)).astype(np.float32)
     p = save_image(tmp_path / "a.npy", img)
