@@ -92,6 +92,10 @@ def _fixed(v, width, height, fused):
     xw, yw, zw = _project(*v, width, height, fused)
     if not (np.isfinite(xw) and np.isfinite(yw) and np.isfinite(zw)):
         return False, 0, 0, 0.0, 0.0, 0.0
+    # Clipping leaves every vertex in the viewport; float rounding of huge
+    # inputs can push one out, so clamp to one pixel beyond it, as setup does.
+    xw = min(max(xw, _F32(-1.0)), _F32(width + 1.0))
+    yw = min(max(yw, _F32(-1.0)), _F32(height + 1.0))
     return True, _snap(xw), _snap(yw), float(xw) - 0.5, float(yw) - 0.5, float(zw)
 
 

@@ -362,7 +362,19 @@ def _clipped_vertex(poly, orig, i, code, fix, win, half_w, half_h):
     xw, yw, zw = viewport_unfused(poly[i, 0], poly[i, 1], poly[i, 2], w, half_w, half_h)
     if not (np.isfinite(xw) and np.isfinite(yw) and np.isfinite(zw)):
         return False, bad
+    # A vertex the clipper made lies on the viewport's boundary in exact
+    # arithmetic; with float32 intersections of huge coordinates it can land
+    # far outside, where its fixed-point position would overflow.  Clamp it
+    # to one pixel beyond the viewport (a no-op for every ordinary triangle).
+    xw = clamp_window(xw, 2.0 * half_w)
+    yw = clamp_window(yw, 2.0 * half_h)
     return True, (snap(xw), snap(yw), np.float64(xw) - 0.5, np.float64(yw) - 0.5, np.float64(zw))
+
+
+@exact_kernel
+def clamp_window(v, size):
+    """A float32 window coordinate clamped to [-1, size + 1] (see :func:`_clipped_vertex`)."""
+    return min(max(v, np.float32(-1.0)), np.float32(size + 1.0))
 
 
 @exact_kernel

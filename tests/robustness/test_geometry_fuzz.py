@@ -323,8 +323,6 @@ OVERFLOWING_CLIPS = [
 ]
 
 
-@pytest.mark.xfail(strict=True, reason="clipped vertices can leave the fixed-point range "
-                                       "(docs/robustness.md, known limits)")
 @pytest.mark.parametrize("verts, size", OVERFLOWING_CLIPS)
 def test_clipped_vertices_stay_in_the_fixed_point_range(verts, size):
     from .common import reference_applies
