@@ -177,21 +177,7 @@ class GLReference:
                 self.ctx.disable(self.ctx.CULL_FACE)
             self._set_uniforms(prog, uniforms)
             self._bind_textures(prog, textures)
-            content = []
-            for name, arr in attributes.items():
-                a = np.ascontiguousarray(arr, dtype=np.float32)
-                if a.ndim == 1:
-                    a = a[:, None]
-                if name not in prog:
-                    continue
-                buf = self.ctx.buffer(a.tobytes())
-                buffers.append(buf)
-                content.append((buf, f"{a.shape[1]}f", name))
-            ibo = None
-            if indices is not None:
-                ibo = self.ctx.buffer(np.ascontiguousarray(indices, dtype=np.uint32).tobytes())
-                buffers.append(ibo)
-            vao = self.ctx.vertex_array(prog, content, index_buffer=ibo, index_element_size=4)
+            vao = self._vertex_array(prog, attributes, indices, buffers)
             vao.render(mode=self.ctx.TRIANGLES)
             self.ctx.finish()
             image = self._read(color, size)
