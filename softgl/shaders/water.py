@@ -210,7 +210,10 @@ def water_color(p, waves, t, frag_x, frag_y, width, height, reflection, height_m
 
 
 @parallel_kernel
-def _shade_water(out, tri_id, id_lo, setup, indices, world, waves, t, reflection, height_map, u):
+def _shade_water_reference(out, tri_id, id_lo, setup, indices, world, waves, t, reflection,
+                           height_map, u):
+    # One fragment at a time through water_color: the obvious form, which
+    # the span kernel below is tested against.
     height = tri_id.shape[0]
     width = tri_id.shape[1]
     n_tri = indices.shape[0]
@@ -222,16 +225,7 @@ def _shade_water(out, tri_id, id_lo, setup, indices, world, waves, t, reflection
             k = tri_id[r, c] - id_lo
             if k < 0 or k >= n_tri:
                 continue
-            b0, b1, b2 = barycentrics(setup, k, c + 0.5, y)
-            f0 = F32(b0)
-            f1 = F32(b1)
-            f2 = F32(b2)
-            i0 = indices[k, 0]
-            i1 = indices[k, 1]
-            i2 = indices[k, 2]
-            p = (f0 * world[i0, 0] + f1 * world[i1, 0] + f2 * world[i2, 0],
-                 f0 * world[i0, 1] + f1 * world[i1, 1] + f2 * world[i2, 1],
-                 f0 * world[i0, 2] + f1 * world[i1, 2] + f2 * world[i2, 2])
+            p = _interpolate_world(setup, indices, world, k, c + 0.5, y)
             col = water_color(p, waves, t, F32(c + 0.5), F32(y), fw, fh, reflection, height_map, u)
             out[r, c, 0] = col[0]
             out[r, c, 1] = col[1]
@@ -239,12 +233,259 @@ def _shade_water(out, tri_id, id_lo, setup, indices, world, waves, t, reflection
             out[r, c, 3] = F32(1.0)
 
 
+@kernel(inline="always")
+def _interpolate_world(setup, indices, world, k, x, y):
+    b0, b1, b2 = barycentrics(setup, k, x, y)
+    f0 = F32(b0)
+    f1 = F32(b1)
+    f2 = F32(b2)
+    i0 = indices[k, 0]
+    i1 = indices[k, 1]
+    i2 = indices[k, 2]
+    return (f0 * world[i0, 0] + f1 * world[i1, 0] + f2 * world[i2, 0],
+            f0 * world[i0, 1] + f1 * world[i1, 1] + f2 * world[i2, 1],
+            f0 * world[i0, 2] + f1 * world[i1, 2] + f2 * world[i2, 2])
+
+
+# -------------------------------------------------- the span (fast) kernel
+#
+# The same arithmetic as water_color, laid out so that LLVM vectorises it:
+# a row's water fragments are first gathered into flat float32 spans
+# (world position and window x), then one branch-free loop over the span
+# shades them all, with every uniform read into a local before the loop
+# and the two texture lookups written out as the bilinear, clamp-to-edge,
+# base-level case they are (texture() with those settings computes exactly
+# this), and the colours are finally scattered back into the row.
+
+@kernel(inline="always")
+def _clamped_pair(x, size):
+    # bilinear texel pair along one axis at texel coordinate x (already
+    # scaled and shifted by -1/2), clamp to edge: (weight, i0, i1)
+    f = np.floor(x)
+    a = x - f
+    f = min(max(f, -F32(2.0 ** 30)), F32(2.0 ** 30))
+    f = F32(0.0) if f != f else f
+    i = np.int64(f)
+    return a, min(max(i, 0), size - 1), min(max(i + 1, 0), size - 1)
+
+
+@kernel(inline="always")
+def _texel_indices(u, v, w, h):
+    # the four texels of a bilinear, clamp-to-edge lookup at (u, v) and the
+    # weights along s and t; row 0 of the texels is the top of the image
+    a, i0, i1 = _clamped_pair(u * F32(w) - F32(0.5), w)
+    b, j0, j1 = _clamped_pair(v * F32(h) - F32(0.5), h)
+    r0 = (h - 1 - j0) * w
+    r1 = (h - 1 - j1) * w
+    return a, b, np.int32(r0 + i0), np.int32(r0 + i1), np.int32(r1 + i0), np.int32(r1 + i1)
+
+
+# Scratch for a chunk of up to _CHUNK fragments of one row: float fields
+# and int32 texel indices, each field a run of _CHUNK values in one flat
+# array.  The chunk length is a compile-time constant so that LLVM sees the
+# fields at fixed distances and needs no run-time alias checks to vectorise
+# the loops over them.
+_CHUNK = 256
+_PX, _PY, _PZ, _FX, _FR, _TY, _DIST, _RA, _RB, _HA, _HB = (j * _CHUNK for j in range(11))
+_N_FLOAT = 11
+_N_INT = 8
+_K0, _K1, _K2, _K3, _K4, _K5, _K6, _K7 = (j * _CHUNK for j in range(_N_INT))
+
+@kernel
+def _water_geometry(n, f, k, frag_y, screen_w, screen_h, waves, t, refl_w, refl_h, hmap_w,
+                    hmap_h, u):
+    """Vectorised stage 1: normal, incidence, refraction and Fresnel terms, lookup texels."""
+    ex = u[0]
+    ey = u[1]
+    ez = u[2]
+    eta1 = u[3]
+    eta2 = u[4]
+    distortion = u[5]
+    size = u[7]
+    w0 = (waves[0, 0], waves[0, 1], waves[0, 2], waves[0, 3], waves[0, 4])
+    w1 = (waves[1, 0], waves[1, 1], waves[1, 2], waves[1, 3], waves[1, 4])
+    w2 = (waves[2, 0], waves[2, 1], waves[2, 2], waves[2, 3], waves[2, 4])
+    w3 = (waves[3, 0], waves[3, 1], waves[3, 2], waves[3, 3], waves[3, 4])
+    half = F32(0.5)
+    v_frag = frag_y / screen_h
+    for i in range(n):
+        x = f[_PX + i]
+        y = f[_PY + i]
+        z = f[_PZ + i]
+        # swell_normal with the four waves written out, in the same order
+        ph0 = w0[2] * (w0[0] * x + w0[1] * z) + w0[3] * t
+        ph1 = w1[2] * (w1[0] * x + w1[1] * z) + w1[3] * t
+        ph2 = w2[2] * (w2[0] * x + w2[1] * z) + w2[3] * t
+        ph3 = w3[2] * (w3[0] * x + w3[1] * z) + w3[3] * t
+        s0 = w0[4] * fastmath.cos(ph0) * w0[2]
+        s1 = w1[4] * -fastmath.sin(ph1) * w1[2]
+        s2 = w2[4] * fastmath.cos(ph2) * w2[2]
+        s3 = w3[4] * -fastmath.sin(ph3) * w3[2]
+        gx = F32(0.0) + s0 * w0[0]
+        gz = F32(0.0) + s0 * w0[1]
+        gx += s1 * w1[0]
+        gz += s1 * w1[1]
+        gx += s2 * w2[0]
+        gz += s2 * w2[1]
+        gx += s3 * w3[0]
+        gz += s3 * w3[1]
+        N = normalize3((-gx, F32(1.0), -gz))
+        dx = x - ex
+        dy = y - ey
+        dz = z - ez
+        I = normalize3((dx, dy, dz))
+        T = refraction3(I, N, eta1, eta2)
+        f[_FR + i] = fresnel_reflectance(-dot3(N, I), eta1, eta2)
+        f[_TY + i] = T[1]
+        f[_DIST + i] = length3((dx, dy, dz))
+        ra, rb, k0, k1, k2, k3 = _texel_indices(f[_FX + i] / screen_w + N[0] * distortion,
+                                                v_frag + N[2] * distortion, refl_w, refl_h)
+        f[_RA + i] = ra
+        f[_RB + i] = rb
+        k[_K0 + i] = k0
+        k[_K1 + i] = k1
+        k[_K2 + i] = k2
+        k[_K3 + i] = k3
+        ha, hb, k0, k1, k2, k3 = _texel_indices(x / size + half, half - z / size, hmap_w, hmap_h)
+        f[_HA + i] = ha
+        f[_HB + i] = hb
+        k[_K4 + i] = k0
+        k[_K5 + i] = k1
+        k[_K6 + i] = k2
+        k[_K7 + i] = k3
+
+
+@kernel
+def _water_lookups(n, f, k, refl, hmap):
+    """Stage 2, scalar (indirect loads): the bilinear lookups.
+
+    The reflected colour goes to rows PX, PY, PZ (no longer needed), the
+    bed's height-map value to row FX.
+    """
+    for i in range(n):
+        a = f[_RA + i]
+        b = f[_RB + i]
+        t00 = k[_K0 + i]
+        t10 = k[_K1 + i]
+        t01 = k[_K2 + i]
+        t11 = k[_K3 + i]
+        for ch in range(3):
+            bottom = refl[t00, ch] + a * (refl[t10, ch] - refl[t00, ch])
+            top = refl[t01, ch] + a * (refl[t11, ch] - refl[t01, ch])
+            f[_PX + ch * _CHUNK + i] = bottom + b * (top - bottom)
+        a = f[_HA + i]
+        b = f[_HB + i]
+        bottom = hmap[k[_K4 + i], 0] + a * (hmap[k[_K5 + i], 0] - hmap[k[_K4 + i], 0])
+        top = hmap[k[_K6 + i], 0] + a * (hmap[k[_K7 + i], 0] - hmap[k[_K6 + i], 0])
+        f[_FX + i] = bottom + b * (top - bottom)
+
+
+@kernel
+def _water_colour(n, f, u):
+    """Vectorised stage 3: refracted light, the Fresnel mix and fog; RGB into rows PX, PY, PZ."""
+    level = u[6]
+    h_scale = u[8]
+    h_offset = u[9]
+    bed0, bed1, bed2 = u[10], u[11], u[12]
+    deep0, deep1, deep2 = u[13], u[14], u[15]
+    ab0, ab1, ab2 = u[16], u[17], u[18]
+    fog0, fog1, fog2 = u[19], u[20], u[21]
+    fog_density = u[22]
+    one = F32(1.0)
+    for i in range(n):
+        FR = f[_FR + i]
+        bed = h_offset + h_scale * f[_FX + i]
+        depth = max(level - bed, F32(0.0))
+        path = depth / max(-f[_TY + i], F32(0.05))
+        fr = one - FR
+        c0 = FR * f[_PX + i] + fr * mix(deep0, bed0, fastmath.exp(-ab0 * path))
+        c1 = FR * f[_PY + i] + fr * mix(deep1, bed1, fastmath.exp(-ab1 * path))
+        c2 = FR * f[_PZ + i] + fr * mix(deep2, bed2, fastmath.exp(-ab2 * path))
+        fog = one - fastmath.exp(-fog_density * f[_DIST + i])
+        f[_PX + i] = mix(c0, fog0, fog)
+        f[_PY + i] = mix(c1, fog1, fog)
+        f[_PZ + i] = mix(c2, fog2, fog)
+
+
+@kernel
+def _water_chunk(out, r, cols, n, f, k, frag_y, screen_w, screen_h, waves, t, refl, refl_w,
+                 refl_h, hmap, hmap_w, hmap_h, u):
+    _water_geometry(n, f, k, frag_y, screen_w, screen_h, waves, t, refl_w, refl_h,
+                    hmap_w, hmap_h, u)
+    _water_lookups(n, f, k, refl, hmap)
+    _water_colour(n, f, u)
+    for i in range(n):
+        c = cols[i]
+        out[r, c, 0] = f[_PX + i]
+        out[r, c, 1] = f[_PY + i]
+        out[r, c, 2] = f[_PZ + i]
+        out[r, c, 3] = F32(1.0)
+
+
+@parallel_kernel
+def _shade_water(out, tri_id, id_lo, setup, indices, world, waves, t, refl, refl_w, refl_h,
+                 hmap, hmap_w, hmap_h, u):
+    height = tri_id.shape[0]
+    width = tri_id.shape[1]
+    n_tri = indices.shape[0]
+    sw = F32(width)
+    sh = F32(height)
+    for r in prange(height):
+        y = height - r - 0.5
+        f = np.empty(_N_FLOAT * _CHUNK, np.float32)
+        k = np.empty(_N_INT * _CHUNK, np.int32)
+        cols = np.empty(_CHUNK, np.int64)
+        n = 0
+        for c in range(width):
+            kt = tri_id[r, c] - id_lo
+            if kt < 0 or kt >= n_tri:
+                continue
+            p = _interpolate_world(setup, indices, world, kt, c + 0.5, y)
+            f[_PX + n] = p[0]
+            f[_PY + n] = p[1]
+            f[_PZ + n] = p[2]
+            f[_FX + n] = F32(c + 0.5)
+            cols[n] = c
+            n += 1
+            if n == _CHUNK:
+                _water_chunk(out, r, cols, n, f, k, F32(y), sw, sh, waves, t, refl, refl_w,
+                             refl_h, hmap, hmap_w, hmap_h, u)
+                n = 0
+        if n > 0:
+            _water_chunk(out, r, cols, n, f, k, F32(y), sw, sh, waves, t, refl, refl_w, refl_h,
+                         hmap, hmap_w, hmap_h, u)
+
+
+def _bilinear_clamp_base(tex, name):
+    # the span kernel's lookups are texture() for this one configuration
+    from ..texture import CLAMP_TO_EDGE, LINEAR
+
+    d = tex.data
+    if d.mag_filter != LINEAR or d.wrap_s != CLAMP_TO_EDGE or d.wrap_t != CLAMP_TO_EDGE:
+        raise ValueError(f"water: the {name} texture must be bilinear with clamp_to_edge wrap")
+    off, w, h = (int(v) for v in d.levels[0])
+    return d.texels[off:off + w * h], w, h
+
+
 def shade_water(out, tri_id, id_base, setup, indices, world, t, reflection, height_map,
-                params: WaterParams, eye, terrain):
+                params: WaterParams, eye, terrain, *, method="fast"):
     """Shade the pixels of ``tri_id`` drawn by the water mesh into ``out`` (H, W, 4).
 
     ``reflection`` is the mirrored pass's colour as a Texture2D (bilinear,
     clamp to edge); ``height_map`` the terrain heights (bilinear, clamp).
+    ``method="reference"`` shades one fragment at a time through
+    :func:`water_color`; ``"fast"`` (the default) runs the same arithmetic
+    over each row's span of water fragments.
     """
-    _shade_water(out, tri_id, int(id_base), setup, indices, world, wave_table(params), F32(t),
-                 reflection.data, height_map.data, uniform_array(params, eye, terrain))
+    waves = wave_table(params)
+    u = uniform_array(params, eye, terrain)
+    if method == "reference":
+        _shade_water_reference(out, tri_id, int(id_base), setup, indices, world, waves, F32(t),
+                               reflection.data, height_map.data, u)
+    elif method == "fast":
+        refl, rw, rh = _bilinear_clamp_base(reflection, "reflection")
+        hmap, hw, hh = _bilinear_clamp_base(height_map, "height map")
+        _shade_water(out, tri_id, int(id_base), setup, indices, world, waves, F32(t),
+                     refl, rw, rh, hmap, hw, hh, u)
+    else:
+        raise ValueError(f"water: method must be 'fast' or 'reference', got {method!r}")

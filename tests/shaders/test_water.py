@@ -19,7 +19,8 @@ MAE_MAX = 1.0 / 255.0
 PSNR_MIN = 40.0
 
 
-def _render_water(cam, w, h, t, params, reflection_img, height_img, terrain_params):
+def _render_water(cam, w, h, t, params, reflection_img, height_img, terrain_params,
+                  method="fast"):
     vp = cam.view_projection(w / h)
     xz, idx = water.water_grid(terrain_params.size, 48)
     pos, world = water.water_vertex(xz, vp, t, params)
@@ -30,7 +31,7 @@ def _render_water(cam, w, h, t, params, reflection_img, height_img, terrain_para
     refl = Texture2D(reflection_img, filter="linear", wrap="clamp_to_edge")
     hmap = Texture2D(height_img[:, :, None], filter="linear", wrap="clamp_to_edge")
     water.shade_water(out, vis.tri_id, 0, triangle_setup(pos, idx, w, h), idx, world, t, refl,
-                      hmap, params, cam.eye, terrain_params)
+                      hmap, params, cam.eye, terrain_params, method=method)
     return out, xz, idx, vp
 
 
@@ -64,8 +65,9 @@ def test_head_on_calm_water_reflects_the_normal_incidence_fresnel_fraction():
 
 
 @pytest.mark.gl
+@pytest.mark.parametrize("method", ["fast", "reference"])
 @pytest.mark.parametrize("t", [0.0, 2.5])
-def test_water_shader_matches_its_glsl_original(gl, t):
+def test_water_shader_matches_its_glsl_original(gl, t, method):
     # The same synthetic reflection image on both sides isolates the water
     # shader: distortion, Fresnel mix, refraction tint and fog.
     w, h = 160, 90
@@ -75,7 +77,8 @@ def test_water_shader_matches_its_glsl_original(gl, t):
     yy, xx = np.mgrid[0:h, 0:w] / np.array([h, w])[:, None, None]
     reflection = np.stack([xx, yy, 0.5 + 0.5 * np.sin(12 * xx) * np.cos(9 * yy)], -1).astype(np.float32)
     height_img = default_height_map(64)
-    ours, xz, idx, vp = _render_water(cam, w, h, t, params, reflection, height_img, terrain_params)
+    ours, xz, idx, vp = _render_water(cam, w, h, t, params, reflection, height_img, terrain_params,
+                                      method)
     uniforms = water.gl_uniforms(params, vp, cam.eye, t, (w, h), terrain_params)
     textures = {"u_reflection": gl.texture(reflection, filter="linear", wrap="clamp_to_edge"),
                 "u_height": gl.texture(height_img, filter="linear", wrap="clamp_to_edge")}
@@ -83,8 +86,43 @@ def test_water_shader_matches_its_glsl_original(gl, t):
                             {"in_xz": xz}, idx, uniforms=uniforms, textures=textures,
                             clear=(0.0, 0.0, 0.0, 1.0))
     assert (theirs[..., :3] != 0).any(-1).mean() > 0.4
-    mae, _, psnr = image_report(f"water t={t}", ours[..., :3], theirs[..., :3])
+    mae, _, psnr = image_report(f"water t={t} {method}", ours[..., :3], theirs[..., :3])
     assert mae <= MAE_MAX and psnr >= PSNR_MIN
+
+
+@pytest.mark.parametrize("t", [0.3, 4.0])
+def test_fast_water_kernel_matches_the_one_fragment_at_a_time_kernel(t):
+    # Rows of up to 600 water fragments (more than one chunk of the span
+    # kernel), a reflection texture of another size than the screen (the
+    # lookup divides by the screen size), a height map of yet another.
+    w, h = 600, 60
+    cam = Camera(eye=(0.0, 1.2, 6.0), target=(0.0, 0.0, -2.0), fov_y=70.0)
+    params = water.WaterParams()
+    terrain_params = TerrainParams()
+    rng = np.random.default_rng(3)
+    reflection = rng.random((47, 131, 3), dtype=np.float32)
+    height_img = default_height_map(64)
+    fast, *_ = _render_water(cam, w, h, t, params, reflection, height_img, terrain_params, "fast")
+    ref, *_ = _render_water(cam, w, h, t, params, reflection, height_img, terrain_params,
+                            "reference")
+    covered = (ref[..., :3] != 0).any(-1)
+    assert covered.sum(1).max() > 256
+    assert np.array_equal(covered, (fast[..., :3] != 0).any(-1))
+    # The vectorised square roots and divisions round differently from the
+    # scalar ones: a few float32 ulps of the colour.
+    np.testing.assert_allclose(fast, ref, rtol=0, atol=5e-5)
+
+
+def test_fast_water_kernel_needs_bilinear_clamped_textures():
+    img = np.zeros((4, 4, 3), np.float32)
+    bad = Texture2D(img, filter="nearest", wrap="clamp_to_edge")
+    good = Texture2D(img[..., 0:1], filter="linear", wrap="clamp_to_edge")
+    out = np.zeros((2, 2, 4), np.float32)
+    tri_id = np.full((2, 2), -1, np.int32)
+    with pytest.raises(ValueError, match="reflection texture must be bilinear"):
+        water.shade_water(out, tri_id, 0, np.zeros((0, 9)), np.zeros((0, 3), np.int32),
+                          np.zeros((0, 3), np.float32), 0.0, bad, good, water.WaterParams(),
+                          (0.0, 1.0, 0.0), TerrainParams())
 
 
 @pytest.mark.gl
