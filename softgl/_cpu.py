@@ -1,21 +1,25 @@
-"""The SIMD width of the kernels: LLVM's default, or 512-bit vectors on request.
+"""The SIMD width of the kernels, chosen at import for the CPU softgl runs on.
 
 LLVM compiles for the host CPU, but on CPUs with AVX-512 it prefers
-256-bit vectors (``prefer-256-bit``).  softgl's vectorised kernels (the
-aurora's ray march above all) run about 1.5x faster with 512-bit vectors on
-such CPUs, but the bits of a frame then differ slightly: a vector lane and
-the scalar remainder of a loop may round a fused multiply-add apart, and
-which pixels fall in which depends on the width.  Frames must be
-bit-identical across processes (a distributed animation mixes frames from
-many), so the default stays LLVM's choice for the CPU, and 512 bits is an
-opt-in for a whole deployment:
+256-bit vectors (``prefer-256-bit``, a guard against the clock drop of
+early AVX-512 parts).  softgl's vectorised kernels are arithmetic-bound
+(the aurora's ray march above all), and on such CPUs they run faster with
+512-bit vectors: ``softgl bench`` at 1280x720 on the development machine
+gave 123 ms a frame against 148 ms, the sky 20 ms against 33.5 ms.  So:
 
-* ``SOFTGL_VECTOR_WIDTH=auto`` (default) or ``256``: LLVM's default for the
-  host CPU (AVX2 or AVX-512 instructions, 256-bit vectors);
-* ``SOFTGL_VECTOR_WIDTH=512``: on CPUs with AVX-512F, softgl sets
-  ``NUMBA_CPU_FEATURES`` to the host's features with ``-prefer-256-bit``
-  before Numba is imported (set it in every process that renders frames
-  that will be compared or combined).
+* ``SOFTGL_VECTOR_WIDTH=auto`` (the default): 512-bit vectors on CPUs with
+  AVX-512F (softgl sets ``NUMBA_CPU_FEATURES`` to the host's features with
+  ``-prefer-256-bit`` before Numba is imported), LLVM's default elsewhere;
+* ``SOFTGL_VECTOR_WIDTH=256``: LLVM's default for the host CPU;
+* ``SOFTGL_VECTOR_WIDTH=512``: the same as ``auto``, spelled out.
+
+Frames are bit-identical across runs, processes and thread counts for one
+choice on one CPU.  The last bits of a frame do depend on the width (a
+vector lane and the scalar remainder of a loop may round a square root or
+a division apart, and which pixels fall in which depends on the width), so
+a deployment that combines frames from several machines (a distributed
+animation) should give every process the same CPU type and the same
+setting.
 
 Nothing is changed when ``NUMBA_CPU_FEATURES`` is already set, or when
 Numba was imported before softgl (its configuration is read once).  The
@@ -30,12 +34,12 @@ import sys
 
 def choose_vector_width() -> str:
     """Set NUMBA_CPU_FEATURES if it helps; return a description of the choice."""
-    want = os.environ.get("SOFTGL_VECTOR_WIDTH", "auto").strip().lower()
+    want = os.environ.get("SOFTGL_VECTOR_WIDTH", "auto").strip().lower() or "auto"
     if os.environ.get("NUMBA_CPU_FEATURES"):
         return "as NUMBA_CPU_FEATURES sets it"
-    if want in ("auto", "256", ""):
-        return "LLVM's default for this CPU"
-    if want != "512":
+    if want == "256":
+        return "LLVM's default for this CPU (SOFTGL_VECTOR_WIDTH=256)"
+    if want not in ("auto", "512"):
         return f"LLVM's default (SOFTGL_VECTOR_WIDTH={want!r} is not auto, 256 or 512)"
     if "numba" in sys.modules:
         return "LLVM's default (numba was imported before softgl)"

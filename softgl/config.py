@@ -13,6 +13,13 @@ SUBPIXEL_SCALE = 1 << SUBPIXEL_BITS
 #: Edge length of a screen tile in pixels; tiles are the unit of parallel work.
 TILE_SIZE = 64
 
+#: Fragments per chunk in the span (vectorised) shading kernels: a row's
+#: fragments are shaded this many at a time, each varying in a run of this
+#: many floats of one scratch array.  A compile-time constant, so LLVM sees
+#: the runs at fixed distances and vectorises the loops over them with no
+#: run-time alias checks.
+SPAN_CHUNK = 256
+
 #: LLVM fast-math flags used by every kernel. ``nnan`` and ``ninf`` are left
 #: out on purpose so NaN and infinity checks survive optimisation; ``reassoc``
 #: is left out so results do not depend on how LLVM chose to vectorise a

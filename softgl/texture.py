@@ -237,6 +237,84 @@ def texture_grad(tex, u, v, dudx, dvdx, dudy, dvdy):
     return sample_lod(tex, 0, u, v, lod_from_gradients(tex, dudx, dvdx, dudy, dvdy))
 
 
+# ------------------------------------------------- span (vectorisable) form
+#
+# ``texture(tex, u, v)`` with a linear magnification filter, split in two so
+# that a shading loop over many fragments vectorises: the footprint (two
+# weights and four texel indices; float arithmetic and selects only, the
+# wrap included) inside the SIMD loop, and the four indirect loads in a
+# separate scalar loop (LLVM will not vectorise a loop that mixes indirect
+# loads with stores it cannot prove apart).  The two together give
+# texture()'s result to the bit; tests/test_texture.py checks it.
+
+@kernel(inline="always")
+def _mod_f(i, m):
+    # i mod m in [0, m) for integer-valued float64s; the quotient may be one
+    # off (fast-math turns the division into a multiplication by 1/m), and
+    # the two corrections put it right
+    r = i - m * np.floor(i / m)
+    r = r - m if r >= m else r
+    return r + m if r < 0.0 else r
+
+
+@kernel(inline="always")
+def _wrap_f(i, size, mode):
+    # wrap_texel for an integer-valued float64 i (|i| <= 2^30 + 1: exact)
+    m = _mod_f(i, size + size) - size
+    m = -(1.0 + m) if m < 0.0 else m
+    clamped = min(max(i, 0.0), size - 1.0)
+    rep = _mod_f(i, size)
+    return rep if mode == REPEAT else (clamped if mode == CLAMP_TO_EDGE else size - 1.0 - m)
+
+
+@kernel(inline="always")
+def _linear_axis(x, size, mode):
+    # (weight, i0, i1) along one axis at texel coordinate x (scaled, -1/2)
+    f = np.floor(x)
+    a = x - f
+    f = min(max(f, -_BIG), _BIG)
+    f = _ZERO if f != f else f
+    fi = np.float64(f)
+    sz = np.float64(size)
+    return a, np.int32(_wrap_f(fi, sz, mode)), np.int32(_wrap_f(fi + 1.0, sz, mode))
+
+
+@kernel(inline="always")
+def bilinear_footprint(u, v, width, height, wrap_s, wrap_t):
+    """The texels and weights of a bilinear base-level lookup at (u, v).
+
+    ``(a, b, k00, k10, k01, k11)``: weights along s and t, and int32 row
+    indices into the level's texels (``k10`` is one texel right of
+    ``k00``, ``k01`` one up), wraps applied.  Branch-free, so it vectorises.
+    """
+    a, i0, i1 = _linear_axis(np.float32(u) * np.float32(width) - _HALF, width, wrap_s)
+    b, j0, j1 = _linear_axis(np.float32(v) * np.float32(height) - _HALF, height, wrap_t)
+    r0 = (np.int32(height) - 1 - j0) * np.int32(width)   # t index j counts from the bottom row
+    r1 = (np.int32(height) - 1 - j1) * np.int32(width)
+    return a, b, r0 + i0, r0 + i1, r1 + i0, r1 + i1
+
+
+@kernel(inline="always")
+def bilinear_blend(texels, ch, a, b, k00, k10, k01, k11):
+    """Channel ``ch`` of the bilinear lookup whose footprint is (a, b, k00, k10, k01, k11)."""
+    bottom = texels[k00, ch] + a * (texels[k10, ch] - texels[k00, ch])
+    top = texels[k01, ch] + a * (texels[k11, ch] - texels[k01, ch])
+    return bottom + b * (top - bottom)
+
+
+def base_level_linear(texture_2d, name="texture"):
+    """``(texels, width, height, wrap_s, wrap_t)`` of a texture for the span form.
+
+    The span form is ``texture()`` when the magnification filter is linear
+    (``texture`` samples the base level with it); anything else is refused.
+    """
+    d = texture_2d.data
+    if int(d.mag_filter) != LINEAR:
+        raise ValueError(f"{name}: this kernel needs a linear (bilinear) texture filter")
+    off, w, h = (int(x) for x in d.levels[0])
+    return d.texels[off:off + w * h], w, h, int(d.wrap_s), int(d.wrap_t)
+
+
 @kernel
 def cube_face(x, y, z):
     """Face index (0..5 = +X -X +Y -Y +Z -Z) and face coordinates (s, t) of a direction.

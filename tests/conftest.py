@@ -8,6 +8,8 @@ into a failure so the GL comparisons can never silently stop running.
 
 import os
 
+import softgl  # noqa: F401  (first: it picks the SIMD width before anything imports Numba)
+
 import numpy as np
 import pytest
 from hypothesis import HealthCheck, settings

@@ -5,12 +5,14 @@ import pytest
 from numba import njit
 
 from softgl import transform
+from softgl._jit import kernel
 from softgl.raster import (
     VisibilityBuffer, barycentric_derivatives, barycentrics, rasterize, triangle_setup,
 )
 from softgl.texture import (
-    CLAMP_TO_EDGE, MIRRORED_REPEAT, REPEAT, Texture2D, TextureCube, cube_face, lod_from_gradients,
-    texture_grad, wrap_texel,
+    CLAMP_TO_EDGE, MIRRORED_REPEAT, REPEAT, Texture2D, TextureCube, base_level_linear,
+    bilinear_blend, bilinear_footprint, cube_face, lod_from_gradients, texture, texture_grad,
+    wrap_texel,
 )
 
 W, H = 64, 48
@@ -298,3 +300,52 @@ def test_cube_face_orientation_follows_gl_table():
     cube = TextureCube(faces, filter="nearest")
     assert cube.sample(np.array([1.0, 0.5, 0.5], np.float32))[0] == 1.0
     assert cube.sample(np.array([1.0, -0.5, 0.5], np.float32))[0] == 0.0
+
+
+# ------------------------------------------------------------ the span form
+
+@kernel
+def _span_lookups(tex, texels, w, h, wrap_s, wrap_t, u, v, ours, theirs):
+    # The span form in a SIMD loop (footprints) and a scalar loop (loads),
+    # as the shading kernels run it, next to texture() one lookup at a time.
+    n = u.shape[0]
+    a = np.empty(n, np.float32)
+    b = np.empty(n, np.float32)
+    k = np.empty((4, n), np.int32)
+    for i in range(n):
+        a[i], b[i], k[0, i], k[1, i], k[2, i], k[3, i] = bilinear_footprint(
+            u[i], v[i], w, h, wrap_s, wrap_t)
+    for i in range(n):
+        for ch in range(4):
+            ours[i, ch] = bilinear_blend(texels, ch, a[i], b[i], k[0, i], k[1, i], k[2, i], k[3, i])
+        ref = texture(tex, u[i], v[i])
+        for ch in range(4):
+            theirs[i, ch] = ref[ch]
+
+
+@pytest.mark.parametrize("wrap", ["repeat", "clamp_to_edge", "mirrored_repeat",
+                                  ("repeat", "clamp_to_edge")])
+@pytest.mark.parametrize("size", [(1, 1), (7, 3), (64, 48), (131, 47)])
+def test_span_form_is_texture_to_the_bit(wrap, size):
+    w, h = size
+    rng = np.random.default_rng(w * 1000 + h)
+    tex = Texture2D(rng.random((h, w, 4), dtype=np.float32), filter="linear", wrap=wrap)
+    texels, tw, th, ws, wt = base_level_linear(tex)
+    n = 4000
+    # texel centres and edges, far repeats, just off integers, huge, NaN and inf
+    u = np.concatenate([rng.uniform(-3, 4, n), np.arange(-2 * w, 3 * w) / w,
+                        (np.arange(-2 * w, 3 * w) + 0.5) / w, [1e9, -1e9, 3e38, np.nan, np.inf,
+                                                               -np.inf, 0.0, -0.0, 1.0]])
+    v = np.resize(np.concatenate([rng.uniform(-3, 4, n), (np.arange(-2 * h, 3 * h) + 0.5) / h,
+                                  [np.nan, 1e9, -np.inf]]), u.shape)
+    u = u.astype(np.float32)
+    v = rng.permutation(v).astype(np.float32)
+    ours = np.empty((u.shape[0], 4), np.float32)
+    theirs = np.empty_like(ours)
+    _span_lookups(tex.data, texels, tw, th, ws, wt, u, v, ours, theirs)
+    np.testing.assert_array_equal(ours, theirs)
+
+
+def test_span_form_refuses_nearest_filtering():
+    with pytest.raises(ValueError, match="linear"):
+        base_level_linear(Texture2D(np.zeros((2, 2, 1), np.float32), filter="nearest"))

@@ -259,12 +259,13 @@ def rasterize(vis: VisibilityBuffer, pos_clip, indices, *, cull_back=False, dept
 
 
 from .interp import (  # noqa: E402  (needs _check_geometry above)
-    barycentric_derivatives, barycentrics, interpolate, pixel_center, triangle_setup, window_depth,
+    barycentric_derivatives, barycentrics, interpolate, interpolate3, pixel_center, triangle_setup,
+    vertex_weights, window_depth,
 )
 from .forward import draw, shade_fullscreen  # noqa: E402
 
 __all__ = [
     "VisibilityBuffer", "RasterStats", "rasterize", "triangle_setup", "barycentrics",
-    "barycentric_derivatives", "window_depth", "pixel_center", "interpolate", "draw",
-    "shade_fullscreen",
+    "barycentric_derivatives", "window_depth", "pixel_center", "interpolate", "vertex_weights",
+    "interpolate3", "draw", "shade_fullscreen",
 ]

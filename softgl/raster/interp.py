@@ -135,6 +135,27 @@ def barycentrics(setup, t, x, y):
     return k0 * inv, k1 * inv, k2 * inv
 
 
+@kernel(inline="always")
+def vertex_weights(setup, indices, t, x, y):
+    """``(f0, f1, f2, i0, i1, i2)``: triangle t's float32 barycentrics at (x, y) and its vertices.
+
+    A varying ``v`` interpolates as ``f0 * v[i0] + f1 * v[i1] + f2 * v[i2]``,
+    in float32 as GLSL does (:func:`interpolate3` writes that out).
+    """
+    b0, b1, b2 = barycentrics(setup, t, x, y)
+    return (np.float32(b0), np.float32(b1), np.float32(b2),
+            indices[t, 0], indices[t, 1], indices[t, 2])
+
+
+@kernel(inline="always")
+def interpolate3(attr, w):
+    """The 3-vector varying ``attr`` (N, >=3) interpolated with :func:`vertex_weights`' ``w``."""
+    f0, f1, f2, i0, i1, i2 = w
+    return (f0 * attr[i0, 0] + f1 * attr[i1, 0] + f2 * attr[i2, 0],
+            f0 * attr[i0, 1] + f1 * attr[i1, 1] + f2 * attr[i2, 1],
+            f0 * attr[i0, 2] + f1 * attr[i1, 2] + f2 * attr[i2, 2])
+
+
 @kernel
 def barycentric_derivatives(setup, t, x, y):
     """Screen-space derivatives of the barycentrics at window (x, y).

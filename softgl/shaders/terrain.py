@@ -21,8 +21,9 @@ from numba import prange
 from .._jit import kernel, parallel_kernel
 from ..glsl import clamp, cross3, dot3, length3, mix, normalize3
 from ..glsl import fastmath
-from ..raster import barycentrics
-from ..texture import texture
+from ..config import SPAN_CHUNK
+from ..raster import interpolate3, vertex_weights
+from ..texture import base_level_linear, bilinear_blend, bilinear_footprint, texture
 
 F32 = np.float32
 _HALF = F32(0.5)
@@ -157,7 +158,7 @@ def terrain_vertex(uv, height, view_proj, params: TerrainParams = TerrainParams(
     return to_clip(world, view_proj), world, normal
 
 
-@kernel
+@kernel(inline="always")   # inlined into the span kernel's SIMD loop
 def terrain_shade(world, n_geom_in, n_map_rgb, eye, sh_light_dir, sh_light_color, sh_ambient,
                   sh_albedo, sh_fog_color, fog_density, bump):
     """The fragment stage after the normal-map lookup, as in terrain.frag (float32 tuples)."""
@@ -226,8 +227,10 @@ def uniform_array(shading: TerrainShading, eye) -> np.ndarray:
 
 
 @parallel_kernel
-def _shade_terrain(out, tri_id, id_lo, setup, indices, world, normal, uv, normal_map, u, mask,
-                   use_mask):
+def _shade_terrain_reference(out, tri_id, id_lo, setup, indices, world, normal, uv, normal_map, u,
+                             mask, use_mask):
+    # One fragment at a time: the obvious form, which the span kernel below
+    # is tested against.
     height = tri_id.shape[0]
     width = tri_id.shape[1]
     n_tri = indices.shape[0]
@@ -246,19 +249,10 @@ def _shade_terrain(out, tri_id, id_lo, setup, indices, world, normal, uv, normal
             t = tri_id[r, c] - id_lo
             if t < 0 or t >= n_tri or (use_mask and mask[r, c] == 0):
                 continue
-            b0, b1, b2 = barycentrics(setup, t, c + 0.5, y)
-            f0 = F32(b0)
-            f1 = F32(b1)
-            f2 = F32(b2)
-            i0 = indices[t, 0]
-            i1 = indices[t, 1]
-            i2 = indices[t, 2]
-            p = (f0 * world[i0, 0] + f1 * world[i1, 0] + f2 * world[i2, 0],
-                 f0 * world[i0, 1] + f1 * world[i1, 1] + f2 * world[i2, 1],
-                 f0 * world[i0, 2] + f1 * world[i1, 2] + f2 * world[i2, 2])
-            n = (f0 * normal[i0, 0] + f1 * normal[i1, 0] + f2 * normal[i2, 0],
-                 f0 * normal[i0, 1] + f1 * normal[i1, 1] + f2 * normal[i2, 1],
-                 f0 * normal[i0, 2] + f1 * normal[i1, 2] + f2 * normal[i2, 2])
+            w = vertex_weights(setup, indices, t, c + 0.5, y)
+            p = interpolate3(world, w)
+            n = interpolate3(normal, w)
+            f0, f1, f2, i0, i1, i2 = w
             tu = f0 * uv[i0, 0] + f1 * uv[i1, 0] + f2 * uv[i2, 0]
             tv = f0 * uv[i0, 1] + f1 * uv[i1, 1] + f2 * uv[i2, 1]
             nm = texture(normal_map, tu * tiling, tv * tiling)
@@ -270,17 +264,124 @@ def _shade_terrain(out, tri_id, id_lo, setup, indices, world, normal, uv, normal
             out[r, c, 3] = _ONE
 
 
+# -------------------------------------------------- the span (fast) kernel
+#
+# As in softgl.shaders.water: a row's fragments are gathered a chunk at a
+# time into flat runs of float32 (see softgl.config.SPAN_CHUNK), the
+# normal-map footprints computed in a SIMD loop, the texel loads done in a
+# scalar loop, and the shading (terrain_shade) in a second SIMD loop.
+_CHUNK = SPAN_CHUNK
+_PX, _PY, _PZ, _NX, _NY, _NZ, _TU, _TV, _MR, _MG, _MB = (j * _CHUNK for j in range(11))
+_N_FLOAT = 11
+_K0, _K1, _K2, _K3 = (j * _CHUNK for j in range(4))
+
+
+@kernel
+def _terrain_chunk(out, r, cols, n, f, k, texels, tex_dims, u):
+    tw, th, ws, wt = tex_dims
+    tiling = u[20]
+    # SIMD: the normal map's footprints (weights into TU, TV)
+    for i in range(n):
+        a, b, k0, k1, k2, k3 = bilinear_footprint(f[_TU + i] * tiling, f[_TV + i] * tiling,
+                                                  tw, th, ws, wt)
+        f[_TU + i] = a
+        f[_TV + i] = b
+        k[_K0 + i] = k0
+        k[_K1 + i] = k1
+        k[_K2 + i] = k2
+        k[_K3 + i] = k3
+    # scalar: the texel loads
+    for i in range(n):
+        a = f[_TU + i]
+        b = f[_TV + i]
+        f[_MR + i] = bilinear_blend(texels, 0, a, b, k[_K0 + i], k[_K1 + i], k[_K2 + i], k[_K3 + i])
+        f[_MG + i] = bilinear_blend(texels, 1, a, b, k[_K0 + i], k[_K1 + i], k[_K2 + i], k[_K3 + i])
+        f[_MB + i] = bilinear_blend(texels, 2, a, b, k[_K0 + i], k[_K1 + i], k[_K2 + i], k[_K3 + i])
+    # SIMD: the shading, colour into PX, PY, PZ
+    eye = (u[0], u[1], u[2])
+    light_dir = (u[3], u[4], u[5])
+    light_color = (u[6], u[7], u[8])
+    ambient = (u[9], u[10], u[11])
+    albedo = (u[12], u[13], u[14])
+    fog_color = (u[15], u[16], u[17])
+    fog_density = u[18]
+    bump = u[19]
+    for i in range(n):
+        col = terrain_shade((f[_PX + i], f[_PY + i], f[_PZ + i]),
+                            (f[_NX + i], f[_NY + i], f[_NZ + i]),
+                            (f[_MR + i], f[_MG + i], f[_MB + i]), eye, light_dir, light_color,
+                            ambient, albedo, fog_color, fog_density, bump)
+        f[_PX + i] = col[0]
+        f[_PY + i] = col[1]
+        f[_PZ + i] = col[2]
+    for i in range(n):
+        c = cols[i]
+        out[r, c, 0] = f[_PX + i]
+        out[r, c, 1] = f[_PY + i]
+        out[r, c, 2] = f[_PZ + i]
+        out[r, c, 3] = _ONE
+
+
+@parallel_kernel
+def _shade_terrain(out, tri_id, id_lo, setup, indices, world, normal, uv, texels, tw, th, ws, wt,
+                   u, mask, use_mask):
+    height = tri_id.shape[0]
+    width = tri_id.shape[1]
+    n_tri = indices.shape[0]
+    for r in prange(height):
+        tex_dims = (tw, th, ws, wt)
+        y = height - r - 0.5
+        f = np.empty(_N_FLOAT * _CHUNK, np.float32)
+        k = np.empty(4 * _CHUNK, np.int32)
+        cols = np.empty(_CHUNK, np.int64)
+        n = 0
+        for c in range(width):
+            t = tri_id[r, c] - id_lo
+            if t < 0 or t >= n_tri or (use_mask and mask[r, c] == 0):
+                continue
+            w = vertex_weights(setup, indices, t, c + 0.5, y)
+            p = interpolate3(world, w)
+            nn = interpolate3(normal, w)
+            f0, f1, f2, i0, i1, i2 = w
+            f[_PX + n] = p[0]
+            f[_PY + n] = p[1]
+            f[_PZ + n] = p[2]
+            f[_NX + n] = nn[0]
+            f[_NY + n] = nn[1]
+            f[_NZ + n] = nn[2]
+            f[_TU + n] = f0 * uv[i0, 0] + f1 * uv[i1, 0] + f2 * uv[i2, 0]
+            f[_TV + n] = f0 * uv[i0, 1] + f1 * uv[i1, 1] + f2 * uv[i2, 1]
+            cols[n] = c
+            n += 1
+            if n == _CHUNK:
+                _terrain_chunk(out, r, cols, n, f, k, texels, tex_dims, u)
+                n = 0
+        if n > 0:
+            _terrain_chunk(out, r, cols, n, f, k, texels, tex_dims, u)
+
+
 def shade_terrain(out, tri_id, id_base, setup, indices, world, normal, uv, normal_map,
-                  shading: TerrainShading, eye, mask=None):
+                  shading: TerrainShading, eye, mask=None, *, method="fast"):
     """Shade the pixels of ``tri_id`` drawn by the terrain mesh into ``out`` (H, W, 4).
 
     ``normal_map`` is a :class:`~softgl.texture.Texture2D` (bilinear,
     repeat); ``setup`` comes from :func:`softgl.raster.triangle_setup`.
     ``mask`` (H, W) bool or uint8, if given, limits shading to its pixels.
+    ``method="reference"`` shades one fragment at a time; ``"fast"`` (the
+    default) runs the same arithmetic a chunk of a row at a time, in SIMD
+    loops (the normal map must then filter linearly).
     """
     m = _NO_MASK if mask is None else np.ascontiguousarray(mask).view(np.uint8)
-    _shade_terrain(out, tri_id, int(id_base), setup, indices, world, normal, uv, normal_map.data,
-                   uniform_array(shading, eye), m, mask is not None)
+    u = uniform_array(shading, eye)
+    if method == "reference":
+        _shade_terrain_reference(out, tri_id, int(id_base), setup, indices, world, normal, uv,
+                                 normal_map.data, u, m, mask is not None)
+    elif method == "fast":
+        tex = base_level_linear(normal_map, "terrain: the normal map")
+        _shade_terrain(out, tri_id, int(id_base), setup, indices, world, normal, uv, *tex, u, m,
+                       mask is not None)
+    else:
+        raise ValueError(f"terrain: method must be 'fast' or 'reference', got {method!r}")
 
 
 _NO_MASK = np.ones((1, 1), np.uint8)

@@ -29,8 +29,9 @@ from .._jit import kernel, parallel_kernel
 from ..glsl import dot3, length3, mix, normalize3
 from ..glsl import fastmath
 from ..optics import fresnel_reflectance, refraction3
-from ..raster import barycentrics
-from ..texture import texture
+from ..config import SPAN_CHUNK
+from ..raster import interpolate3, vertex_weights
+from ..texture import base_level_linear, bilinear_blend, bilinear_footprint, texture
 
 F32 = np.float32
 
@@ -225,26 +226,12 @@ def _shade_water_reference(out, tri_id, id_lo, setup, indices, world, waves, t, 
             k = tri_id[r, c] - id_lo
             if k < 0 or k >= n_tri:
                 continue
-            p = _interpolate_world(setup, indices, world, k, c + 0.5, y)
+            p = interpolate3(world, vertex_weights(setup, indices, k, c + 0.5, y))
             col = water_color(p, waves, t, F32(c + 0.5), F32(y), fw, fh, reflection, height_map, u)
             out[r, c, 0] = col[0]
             out[r, c, 1] = col[1]
             out[r, c, 2] = col[2]
             out[r, c, 3] = F32(1.0)
-
-
-@kernel(inline="always")
-def _interpolate_world(setup, indices, world, k, x, y):
-    b0, b1, b2 = barycentrics(setup, k, x, y)
-    f0 = F32(b0)
-    f1 = F32(b1)
-    f2 = F32(b2)
-    i0 = indices[k, 0]
-    i1 = indices[k, 1]
-    i2 = indices[k, 2]
-    return (f0 * world[i0, 0] + f1 * world[i1, 0] + f2 * world[i2, 0],
-            f0 * world[i0, 1] + f1 * world[i1, 1] + f2 * world[i2, 1],
-            f0 * world[i0, 2] + f1 * world[i1, 2] + f2 * world[i2, 2])
 
 
 # -------------------------------------------------- the span (fast) kernel
@@ -253,47 +240,22 @@ def _interpolate_world(setup, indices, world, k, x, y):
 # a row's water fragments are first gathered into flat float32 spans
 # (world position and window x), then one branch-free loop over the span
 # shades them all, with every uniform read into a local before the loop
-# and the two texture lookups written out as the bilinear, clamp-to-edge,
-# base-level case they are (texture() with those settings computes exactly
-# this), and the colours are finally scattered back into the row.
-
-@kernel(inline="always")
-def _clamped_pair(x, size):
-    # bilinear texel pair along one axis at texel coordinate x (already
-    # scaled and shifted by -1/2), clamp to edge: (weight, i0, i1)
-    f = np.floor(x)
-    a = x - f
-    f = min(max(f, -F32(2.0 ** 30)), F32(2.0 ** 30))
-    f = F32(0.0) if f != f else f
-    i = np.int64(f)
-    return a, min(max(i, 0), size - 1), min(max(i + 1, 0), size - 1)
-
-
-@kernel(inline="always")
-def _texel_indices(u, v, w, h):
-    # the four texels of a bilinear, clamp-to-edge lookup at (u, v) and the
-    # weights along s and t; row 0 of the texels is the top of the image
-    a, i0, i1 = _clamped_pair(u * F32(w) - F32(0.5), w)
-    b, j0, j1 = _clamped_pair(v * F32(h) - F32(0.5), h)
-    r0 = (h - 1 - j0) * w
-    r1 = (h - 1 - j1) * w
-    return a, b, np.int32(r0 + i0), np.int32(r0 + i1), np.int32(r1 + i0), np.int32(r1 + i1)
-
+# and the two texture lookups in texture()'s span form
+# (softgl.texture.bilinear_footprint in the SIMD loops, the loads in a
+# scalar loop between them), and the colours are finally scattered back
+# into the row.
 
 # Scratch for a chunk of up to _CHUNK fragments of one row: float fields
 # and int32 texel indices, each field a run of _CHUNK values in one flat
-# array.  The chunk length is a compile-time constant so that LLVM sees the
-# fields at fixed distances and needs no run-time alias checks to vectorise
-# the loops over them.
-_CHUNK = 256
+# array (see softgl.config.SPAN_CHUNK).
+_CHUNK = SPAN_CHUNK
 _PX, _PY, _PZ, _FX, _FR, _TY, _DIST, _RA, _RB, _HA, _HB = (j * _CHUNK for j in range(11))
 _N_FLOAT = 11
 _N_INT = 8
 _K0, _K1, _K2, _K3, _K4, _K5, _K6, _K7 = (j * _CHUNK for j in range(_N_INT))
 
 @kernel
-def _water_geometry(n, f, k, frag_y, screen_w, screen_h, waves, t, refl_w, refl_h, hmap_w,
-                    hmap_h, u):
+def _water_geometry(n, f, k, frag_y, screen_w, screen_h, waves, t, refl_dims, hmap_dims, u):
     """Vectorised stage 1: normal, incidence, refraction and Fresnel terms, lookup texels."""
     ex = u[0]
     ey = u[1]
@@ -338,15 +300,17 @@ def _water_geometry(n, f, k, frag_y, screen_w, screen_h, waves, t, refl_w, refl_
         f[_FR + i] = fresnel_reflectance(-dot3(N, I), eta1, eta2)
         f[_TY + i] = T[1]
         f[_DIST + i] = length3((dx, dy, dz))
-        ra, rb, k0, k1, k2, k3 = _texel_indices(f[_FX + i] / screen_w + N[0] * distortion,
-                                                v_frag + N[2] * distortion, refl_w, refl_h)
+        ra, rb, k0, k1, k2, k3 = bilinear_footprint(f[_FX + i] / screen_w + N[0] * distortion,
+                                                    v_frag + N[2] * distortion, refl_dims[0],
+                                                    refl_dims[1], refl_dims[2], refl_dims[3])
         f[_RA + i] = ra
         f[_RB + i] = rb
         k[_K0 + i] = k0
         k[_K1 + i] = k1
         k[_K2 + i] = k2
         k[_K3 + i] = k3
-        ha, hb, k0, k1, k2, k3 = _texel_indices(x / size + half, half - z / size, hmap_w, hmap_h)
+        ha, hb, k0, k1, k2, k3 = bilinear_footprint(x / size + half, half - z / size, hmap_dims[0],
+                                                    hmap_dims[1], hmap_dims[2], hmap_dims[3])
         f[_HA + i] = ha
         f[_HB + i] = hb
         k[_K4 + i] = k0
@@ -359,25 +323,17 @@ def _water_geometry(n, f, k, frag_y, screen_w, screen_h, waves, t, refl_w, refl_
 def _water_lookups(n, f, k, refl, hmap):
     """Stage 2, scalar (indirect loads): the bilinear lookups.
 
-    The reflected colour goes to rows PX, PY, PZ (no longer needed), the
-    bed's height-map value to row FX.
+    The reflected colour goes to fields PX, PY, PZ (no longer needed), the
+    bed's height-map value to field FX.
     """
     for i in range(n):
         a = f[_RA + i]
         b = f[_RB + i]
-        t00 = k[_K0 + i]
-        t10 = k[_K1 + i]
-        t01 = k[_K2 + i]
-        t11 = k[_K3 + i]
-        for ch in range(3):
-            bottom = refl[t00, ch] + a * (refl[t10, ch] - refl[t00, ch])
-            top = refl[t01, ch] + a * (refl[t11, ch] - refl[t01, ch])
-            f[_PX + ch * _CHUNK + i] = bottom + b * (top - bottom)
-        a = f[_HA + i]
-        b = f[_HB + i]
-        bottom = hmap[k[_K4 + i], 0] + a * (hmap[k[_K5 + i], 0] - hmap[k[_K4 + i], 0])
-        top = hmap[k[_K6 + i], 0] + a * (hmap[k[_K7 + i], 0] - hmap[k[_K6 + i], 0])
-        f[_FX + i] = bottom + b * (top - bottom)
+        f[_PX + i] = bilinear_blend(refl, 0, a, b, k[_K0 + i], k[_K1 + i], k[_K2 + i], k[_K3 + i])
+        f[_PY + i] = bilinear_blend(refl, 1, a, b, k[_K0 + i], k[_K1 + i], k[_K2 + i], k[_K3 + i])
+        f[_PZ + i] = bilinear_blend(refl, 2, a, b, k[_K0 + i], k[_K1 + i], k[_K2 + i], k[_K3 + i])
+        f[_FX + i] = bilinear_blend(hmap, 0, f[_HA + i], f[_HB + i], k[_K4 + i], k[_K5 + i],
+                                    k[_K6 + i], k[_K7 + i])
 
 
 @kernel
@@ -408,10 +364,9 @@ def _water_colour(n, f, u):
 
 
 @kernel
-def _water_chunk(out, r, cols, n, f, k, frag_y, screen_w, screen_h, waves, t, refl, refl_w,
-                 refl_h, hmap, hmap_w, hmap_h, u):
-    _water_geometry(n, f, k, frag_y, screen_w, screen_h, waves, t, refl_w, refl_h,
-                    hmap_w, hmap_h, u)
+def _water_chunk(out, r, cols, n, f, k, frag_y, screen_w, screen_h, waves, t, refl, refl_dims,
+                 hmap, hmap_dims, u):
+    _water_geometry(n, f, k, frag_y, screen_w, screen_h, waves, t, refl_dims, hmap_dims, u)
     _water_lookups(n, f, k, refl, hmap)
     _water_colour(n, f, u)
     for i in range(n):
@@ -423,14 +378,16 @@ def _water_chunk(out, r, cols, n, f, k, frag_y, screen_w, screen_h, waves, t, re
 
 
 @parallel_kernel
-def _shade_water(out, tri_id, id_lo, setup, indices, world, waves, t, refl, refl_w, refl_h,
-                 hmap, hmap_w, hmap_h, u):
+def _shade_water(out, tri_id, id_lo, setup, indices, world, waves, t, refl, rw, rh, rws, rwt,
+                 hmap, hw, hh, hws, hwt, u):
     height = tri_id.shape[0]
     width = tri_id.shape[1]
     n_tri = indices.shape[0]
     sw = F32(width)
     sh = F32(height)
     for r in prange(height):
+        refl_dims = (rw, rh, rws, rwt)
+        hmap_dims = (hw, hh, hws, hwt)
         y = height - r - 0.5
         f = np.empty(_N_FLOAT * _CHUNK, np.float32)
         k = np.empty(_N_INT * _CHUNK, np.int32)
@@ -440,7 +397,7 @@ def _shade_water(out, tri_id, id_lo, setup, indices, world, waves, t, refl, refl
             kt = tri_id[r, c] - id_lo
             if kt < 0 or kt >= n_tri:
                 continue
-            p = _interpolate_world(setup, indices, world, kt, c + 0.5, y)
+            p = interpolate3(world, vertex_weights(setup, indices, kt, c + 0.5, y))
             f[_PX + n] = p[0]
             f[_PY + n] = p[1]
             f[_PZ + n] = p[2]
@@ -448,23 +405,12 @@ def _shade_water(out, tri_id, id_lo, setup, indices, world, waves, t, refl, refl
             cols[n] = c
             n += 1
             if n == _CHUNK:
-                _water_chunk(out, r, cols, n, f, k, F32(y), sw, sh, waves, t, refl, refl_w,
-                             refl_h, hmap, hmap_w, hmap_h, u)
+                _water_chunk(out, r, cols, n, f, k, F32(y), sw, sh, waves, t, refl, refl_dims,
+                             hmap, hmap_dims, u)
                 n = 0
         if n > 0:
-            _water_chunk(out, r, cols, n, f, k, F32(y), sw, sh, waves, t, refl, refl_w, refl_h,
-                         hmap, hmap_w, hmap_h, u)
-
-
-def _bilinear_clamp_base(tex, name):
-    # the span kernel's lookups are texture() for this one configuration
-    from ..texture import CLAMP_TO_EDGE, LINEAR
-
-    d = tex.data
-    if d.mag_filter != LINEAR or d.wrap_s != CLAMP_TO_EDGE or d.wrap_t != CLAMP_TO_EDGE:
-        raise ValueError(f"water: the {name} texture must be bilinear with clamp_to_edge wrap")
-    off, w, h = (int(v) for v in d.levels[0])
-    return d.texels[off:off + w * h], w, h
+            _water_chunk(out, r, cols, n, f, k, F32(y), sw, sh, waves, t, refl, refl_dims,
+                         hmap, hmap_dims, u)
 
 
 def shade_water(out, tri_id, id_base, setup, indices, world, t, reflection, height_map,
@@ -472,7 +418,9 @@ def shade_water(out, tri_id, id_base, setup, indices, world, t, reflection, heig
     """Shade the pixels of ``tri_id`` drawn by the water mesh into ``out`` (H, W, 4).
 
     ``reflection`` is the mirrored pass's colour as a Texture2D (bilinear,
-    clamp to edge); ``height_map`` the terrain heights (bilinear, clamp).
+    clamp to edge in the scene); ``height_map`` the terrain heights
+    (bilinear, clamp).  Both must filter linearly (the fast kernel's
+    lookups are :func:`~softgl.texture.bilinear_footprint`).
     ``method="reference"`` shades one fragment at a time through
     :func:`water_color`; ``"fast"`` (the default) runs the same arithmetic
     over each row's span of water fragments.
@@ -483,9 +431,9 @@ def shade_water(out, tri_id, id_base, setup, indices, world, t, reflection, heig
         _shade_water_reference(out, tri_id, int(id_base), setup, indices, world, waves, F32(t),
                                reflection.data, height_map.data, u)
     elif method == "fast":
-        refl, rw, rh = _bilinear_clamp_base(reflection, "reflection")
-        hmap, hw, hh = _bilinear_clamp_base(height_map, "height map")
+        refl = base_level_linear(reflection, "water: the reflection texture")
+        hmap = base_level_linear(height_map, "water: the height map")
         _shade_water(out, tri_id, int(id_base), setup, indices, world, waves, F32(t),
-                     refl, rw, rh, hmap, hw, hh, u)
+                     *refl, *hmap, u)
     else:
         raise ValueError(f"water: method must be 'fast' or 'reference', got {method!r}")

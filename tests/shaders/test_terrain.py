@@ -85,3 +85,43 @@ def test_terrain_matches_its_glsl_original(gl, t):
     assert covered > 0.3, "the test camera should see a good part of the terrain"
     mae, _, psnr = image_report(f"terrain t={t}", ours[..., :3], theirs[..., :3])
     assert mae <= MAE_MAX and psnr >= PSNR_MIN
+
+
+@pytest.mark.parametrize("masked", [False, True])
+def test_fast_terrain_kernel_matches_the_one_fragment_at_a_time_kernel(masked):
+    # Rows longer than one chunk of the span kernel, a normal map of an odd
+    # size that repeats many times (the wrap in the SIMD footprint), and a
+    # random mask as the reflection pass uses.
+    w, h = 600, 150
+    cam = Camera(eye=(0.0, 9.0, 3.0), target=(0.0, 0.0, 0.0), fov_y=70.0)
+    params = terrain.TerrainParams()
+    sh = terrain.TerrainShading(normal_tiling=13.0)
+    uv, idx = terrain.grid_uv(64)
+    pos, world, normal = terrain.terrain_vertex(uv, default_height_map(64),
+                                                cam.view_projection(w / h), params)
+    vis = VisibilityBuffer(w, h)
+    rasterize(vis, pos, idx)
+    setup = triangle_setup(pos, idx, w, h)
+    nm = Texture2D(default_normal_map(37), filter="linear", wrap="repeat")
+    mask = np.random.default_rng(5).random((h, w)) < 0.9 if masked else None
+    outs = []
+    for method in ("fast", "reference"):
+        out = np.full((h, w, 4), -1.0, np.float32)
+        terrain.shade_terrain(out, vis.tri_id, 0, setup, idx, world, normal, uv, nm, sh, cam.eye,
+                              mask, method=method)
+        outs.append(out)
+    fast, ref = outs
+    drawn = (ref[..., 3] == 1.0)
+    assert drawn.sum(1).max() > 256
+    assert np.array_equal(drawn, fast[..., 3] == 1.0)
+    np.testing.assert_allclose(fast, ref, rtol=0, atol=2e-6)
+
+
+def test_terrain_method_is_checked():
+    with pytest.raises(ValueError, match="method"):
+        terrain.shade_terrain(np.zeros((1, 1, 4), np.float32), np.full((1, 1), -1, np.int32), 0,
+                              np.zeros((0, 9)), np.zeros((0, 3), np.int32),
+                              np.zeros((0, 3), np.float32), np.zeros((0, 3), np.float32),
+                              np.zeros((0, 2), np.float32),
+                              Texture2D(np.zeros((2, 2, 3), np.float32)), terrain.TerrainShading(),
+                              (0.0, 1.0, 0.0), method="fastest")

@@ -113,13 +113,13 @@ def test_fast_water_kernel_matches_the_one_fragment_at_a_time_kernel(t):
     np.testing.assert_allclose(fast, ref, rtol=0, atol=5e-5)
 
 
-def test_fast_water_kernel_needs_bilinear_clamped_textures():
+def test_fast_water_kernel_needs_bilinear_textures():
     img = np.zeros((4, 4, 3), np.float32)
     bad = Texture2D(img, filter="nearest", wrap="clamp_to_edge")
     good = Texture2D(img[..., 0:1], filter="linear", wrap="clamp_to_edge")
     out = np.zeros((2, 2, 4), np.float32)
     tri_id = np.full((2, 2), -1, np.int32)
-    with pytest.raises(ValueError, match="reflection texture must be bilinear"):
+    with pytest.raises(ValueError, match="reflection texture: this kernel needs a linear"):
         water.shade_water(out, tri_id, 0, np.zeros((0, 9)), np.zeros((0, 3), np.int32),
                           np.zeros((0, 3), np.float32), 0.0, bad, good, water.WaterParams(),
                           (0.0, 1.0, 0.0), TerrainParams())
