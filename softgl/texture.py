@@ -248,35 +248,35 @@ def texture_grad(tex, u, v, dudx, dvdx, dudy, dvdy):
 # texture()'s result to the bit; tests/test_texture.py checks it.
 
 @kernel(inline="always")
-def _mod_f(i, m):
-    # i mod m in [0, m) for integer-valued float64s; the quotient may be one
-    # off (fast-math turns the division into a multiplication by 1/m), and
-    # the two corrections put it right
-    r = i - m * np.floor(i / m)
-    r = r - m if r >= m else r
-    return r + m if r < 0.0 else r
-
-
-@kernel(inline="always")
-def _wrap_f(i, size, mode):
-    # wrap_texel for an integer-valued float64 i (|i| <= 2^30 + 1: exact)
-    m = _mod_f(i, size + size) - size
+def _wrap_pair(f, size, mode):
+    # wrap_texel of the integer-valued float64 f and of f + 1 (|f| <= 2^30:
+    # exact).  i mod m as i - m * floor(i / m): the quotient may be one off
+    # (fast-math turns the division into a multiplication by 1/m), and the
+    # two corrections put it right.  Written out flat: Numba inlines a
+    # function marked inline="always" by copying its IR, and nested ones
+    # multiply the compile time.
+    two = size + size
+    r = f - size * np.floor(f / size)
+    r = r - size if r >= size else r
+    r = r + size if r < 0.0 else r
+    m = f - two * np.floor(f / two)
+    m = m - two if m >= two else m
+    m = m + two if m < 0.0 else m
+    r1 = r + 1.0
+    r1 = 0.0 if r1 >= size else r1
+    m1 = m + 1.0
+    m1 = 0.0 if m1 >= two else m1
+    m = m - size
     m = -(1.0 + m) if m < 0.0 else m
-    clamped = min(max(i, 0.0), size - 1.0)
-    rep = _mod_f(i, size)
-    return rep if mode == REPEAT else (clamped if mode == CLAMP_TO_EDGE else size - 1.0 - m)
-
-
-@kernel(inline="always")
-def _linear_axis(x, size, mode):
-    # (weight, i0, i1) along one axis at texel coordinate x (scaled, -1/2)
-    f = np.floor(x)
-    a = x - f
-    f = min(max(f, -_BIG), _BIG)
-    f = _ZERO if f != f else f
-    fi = np.float64(f)
-    sz = np.float64(size)
-    return a, np.int32(_wrap_f(fi, sz, mode)), np.int32(_wrap_f(fi + 1.0, sz, mode))
+    m1 = m1 - size
+    m1 = -(1.0 + m1) if m1 < 0.0 else m1
+    c0 = min(max(f, 0.0), size - 1.0)
+    c1 = min(max(f + 1.0, 0.0), size - 1.0)
+    if mode == REPEAT:
+        return np.int32(r), np.int32(r1)
+    if mode == CLAMP_TO_EDGE:
+        return np.int32(c0), np.int32(c1)
+    return np.int32(size - 1.0 - m), np.int32(size - 1.0 - m1)
 
 
 @kernel(inline="always")
@@ -287,8 +287,18 @@ def bilinear_footprint(u, v, width, height, wrap_s, wrap_t):
     indices into the level's texels (``k10`` is one texel right of
     ``k00``, ``k01`` one up), wraps applied.  Branch-free, so it vectorises.
     """
-    a, i0, i1 = _linear_axis(np.float32(u) * np.float32(width) - _HALF, width, wrap_s)
-    b, j0, j1 = _linear_axis(np.float32(v) * np.float32(height) - _HALF, height, wrap_t)
+    x = np.float32(u) * np.float32(width) - _HALF
+    y = np.float32(v) * np.float32(height) - _HALF
+    fx = np.floor(x)
+    fy = np.floor(y)
+    a = x - fx
+    b = y - fy
+    fx = min(max(fx, -_BIG), _BIG)
+    fy = min(max(fy, -_BIG), _BIG)
+    fx = _ZERO if fx != fx else fx
+    fy = _ZERO if fy != fy else fy
+    i0, i1 = _wrap_pair(np.float64(fx), np.float64(width), wrap_s)
+    j0, j1 = _wrap_pair(np.float64(fy), np.float64(height), wrap_t)
     r0 = (np.int32(height) - 1 - j0) * np.int32(width)   # t index j counts from the bottom row
     r1 = (np.int32(height) - 1 - j1) * np.int32(width)
     return a, b, r0 + i0, r0 + i1, r1 + i0, r1 + i1

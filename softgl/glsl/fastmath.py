@@ -92,6 +92,42 @@ else:
         return _int_as_float_intrinsic(np.int32(i))
 
 
+# ---------------------------------------------------------------------- fma
+# GLSL's fma(a, b, c) (GLSL 4.00 §8.3): a * b + c with one rounding.  softgl
+# compiles without LLVM's ``contract`` flag (see softgl.config.FASTMATH), so
+# a multiply and an add are fused only where a kernel asks for it here,
+# the same way in a vector lane, in a scalar remainder, in the JIT and in
+# the cached object code.
+
+
+@intrinsic
+def _fma_intrinsic(typingctx, a, b, c):
+    if not (a == b == c == types.float32):
+        return None
+
+    def codegen(context, builder, signature, args):
+        flt = ir.FloatType()
+        f = builder.module.declare_intrinsic("llvm.fma", [flt], ir.FunctionType(flt, [flt] * 3))
+        return builder.call(f, args)
+
+    return types.float32(types.float32, types.float32, types.float32), codegen
+
+
+if _numba_config.DISABLE_JIT:
+    def fma(a, b, c):
+        """GLSL ``fma(a, b, c)`` for float32s (pure-Python mode: exact in float64, then rounded)."""
+        from fractions import Fraction
+
+        exact = Fraction(float(np.float32(a))) * Fraction(float(np.float32(b))) \
+            + Fraction(float(np.float32(c)))
+        return np.float32(float(exact))
+else:
+    @kernel(inline="always")
+    def fma(a, b, c):
+        """GLSL ``fma(a, b, c)``: ``a * b + c`` in float32 with a single rounding."""
+        return _fma_intrinsic(np.float32(a), np.float32(b), np.float32(c))
+
+
 # ------------------------------------------------------------------ constants
 _ZERO = np.float32(0.0)
 _HALF = np.float32(0.5)
@@ -209,9 +245,13 @@ def pow(x, y):
 
 
 # ------------------------------------------------------------------ sin/cos
+# One flat helper for both: Numba inlines a function marked
+# inline="always" by copying its IR, and nested ones multiply the compile
+# time of every kernel that uses them.
 @kernel(inline="always")
-def _reduce_half_pi(x):
-    """x = q * pi/2 + r with |r| <= pi/4; returns r and q mod 4 in {0, 1, 2, 3}."""
+def _sin_quadrant(x, shift):
+    """sin(x + shift * pi/2) for shift 0 (sin) or 1 (cos)."""
+    # x = q * pi/2 + r with |r| <= pi/4 (three-part Cody-Waite reduction).
     q = np.floor(x * _TWO_OVER_PI + _HALF)
     r = ((x - q * _PIO2_1) - q * _PIO2_2) - q * _PIO2_3
     # r overshoots pi/4 by up to about ulp(x) where x * 2/pi rounds across a
@@ -220,41 +260,24 @@ def _reduce_half_pi(x):
     # so the result, bounded.  The selects keep NaN.
     r = _R_MAX if r > _R_MAX else r
     r = -_R_MAX if r < -_R_MAX else r
-    quadrant = q - _FOUR * np.floor(q * _QUARTER)
-    return r, quadrant
-
-
-@kernel(inline="always")
-def _sin_poly(r):
+    quadrant = q - _FOUR * np.floor(q * _QUARTER) + shift
+    quadrant = _ZERO if quadrant == _FOUR else quadrant
     r2 = r * r
-    return r + r * r2 * (_S1 + r2 * (_S2 + r2 * _S3))
-
-
-@kernel(inline="always")
-def _cos_poly(r):
-    r2 = r * r
-    return _ONE - _HALF * r2 + r2 * r2 * (_C1 + r2 * (_C2 + r2 * _C3))
-
-
-@kernel(inline="always")
-def _quadrant_select(s, c, quadrant):
+    sp = r + r * r2 * (_S1 + r2 * (_S2 + r2 * _S3))
+    cp = _ONE - _HALF * r2 + r2 * r2 * (_C1 + r2 * (_C2 + r2 * _C3))
     # sin(q * pi/2 + r) for q = 0, 1, 2, 3 is  s, c, -s, -c
     odd = (quadrant == _ONE) | (quadrant == np.float32(3.0))
-    v = c if odd else s
+    v = cp if odd else sp
     return -v if quadrant >= np.float32(2.0) else v
 
 
 @kernel(inline="always")
 def sin(x):
     """GLSL ``sin(x)`` (§8.1) as an inline float32 polynomial."""
-    r, quadrant = _reduce_half_pi(x)
-    return _quadrant_select(_sin_poly(r), _cos_poly(r), quadrant)
+    return _sin_quadrant(x, _ZERO)
 
 
 @kernel(inline="always")
 def cos(x):
     """GLSL ``cos(x)`` (§8.1) as an inline float32 polynomial: sin(x + pi/2)."""
-    r, quadrant = _reduce_half_pi(x)
-    quadrant = quadrant + _ONE
-    quadrant = _ZERO if quadrant == _FOUR else quadrant
-    return _quadrant_select(_sin_poly(r), _cos_poly(r), quadrant)
+    return _sin_quadrant(x, _ONE)

@@ -68,6 +68,7 @@ from numba import prange
 
 from .._jit import kernel, parallel_kernel
 from ..config import MAX_FRAMEBUFFER_SIZE
+from ..glsl.fastmath import fma
 from ..glsl import (
     abs, clamp, exp2, floor, mix, mix4, normalize3, pow, smoothstep, sin, cos,
 )
@@ -340,17 +341,19 @@ def _unit_smoothstep(t):
 @kernel(inline="always")
 def _octave_f(pa, pb, rz, amp, rc, rs):
     # one triNoise2d octave on p = (pa, pb); rc, rs = (cos, sin) * bend
-    d0 = _tri_f(pb * _F09 + _tri_f(pa * _F06)) - _F025
-    d1 = _tri_f(pa * _F07 + _tri_f(pb * _F05)) - _F025
-    pa = pa + (rc * d0 - rs * d1)
-    pb = pb + (rs * d0 + rc * d1)
-    rz = rz + amp * _tri_f(pa + _F05 * _tri_f(pb * _F08))
+    # (multiply-adds fused explicitly: fewer instructions in the hottest
+    # loop of the frame, and the same rounding in every lane and process)
+    d0 = _tri_f(fma(pb, _F09, _tri_f(pa * _F06))) - _F025
+    d1 = _tri_f(fma(pa, _F07, _tri_f(pb * _F05))) - _F025
+    pa = fma(rc, d0, fma(-rs, d1, pa))
+    pb = fma(rs, d0, fma(rc, d1, pb))
+    rz = fma(amp, _tri_f(fma(_F05, _tri_f(pb * _F08), pa)), rz)
     return pa, pb, rz
 
 
 @kernel(inline="always")
 def _octave_step(pa, pb):
-    return _OCT_A * pa - _OCT_B * pb, _OCT_B * pa + _OCT_A * pb
+    return fma(_OCT_A, pa, -_OCT_B * pb), fma(_OCT_B, pa, _OCT_A * pb)
 
 
 @kernel(inline="always")
@@ -429,11 +432,11 @@ def _dirs_q(q, dirs, axis):
 def _span_march_step(acc, qz, qx, pa0, pb0, dh, w, rot):
     # one march step for a span: acc[4k + ch] += rzt * w[ch]
     for k in range(qz.shape[0]):
-        rzt = _tri_noise_f(pa0 + dh * qz[k], pb0 + dh * qx[k], rot)
-        acc[4 * k] += rzt * w[0]
-        acc[4 * k + 1] += rzt * w[1]
-        acc[4 * k + 2] += rzt * w[2]
-        acc[4 * k + 3] += rzt * w[3]
+        rzt = _tri_noise_f(fma(dh, qz[k], pa0), fma(dh, qx[k], pb0), rot)
+        acc[4 * k] = fma(rzt, w[0], acc[4 * k])
+        acc[4 * k + 1] = fma(rzt, w[1], acc[4 * k + 1])
+        acc[4 * k + 2] = fma(rzt, w[2], acc[4 * k + 2])
+        acc[4 * k + 3] = fma(rzt, w[3], acc[4 * k + 3])
 
 
 @kernel

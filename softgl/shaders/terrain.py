@@ -337,27 +337,25 @@ def _shade_terrain(out, tri_id, id_lo, setup, indices, world, normal, uv, texels
         n = 0
         for c in range(width):
             t = tri_id[r, c] - id_lo
-            if t < 0 or t >= n_tri or (use_mask and mask[r, c] == 0):
-                continue
-            w = vertex_weights(setup, indices, t, c + 0.5, y)
-            p = interpolate3(world, w)
-            nn = interpolate3(normal, w)
-            f0, f1, f2, i0, i1, i2 = w
-            f[_PX + n] = p[0]
-            f[_PY + n] = p[1]
-            f[_PZ + n] = p[2]
-            f[_NX + n] = nn[0]
-            f[_NY + n] = nn[1]
-            f[_NZ + n] = nn[2]
-            f[_TU + n] = f0 * uv[i0, 0] + f1 * uv[i1, 0] + f2 * uv[i2, 0]
-            f[_TV + n] = f0 * uv[i0, 1] + f1 * uv[i1, 1] + f2 * uv[i2, 1]
-            cols[n] = c
-            n += 1
-            if n == _CHUNK:
-                _terrain_chunk(out, r, cols, n, f, k, texels, tex_dims, u)
+            if t >= 0 and t < n_tri and not (use_mask and mask[r, c] == 0):
+                w = vertex_weights(setup, indices, t, c + 0.5, y)
+                p = interpolate3(world, w)
+                nn = interpolate3(normal, w)
+                f0, f1, f2, i0, i1, i2 = w
+                f[_PX + n] = p[0]
+                f[_PY + n] = p[1]
+                f[_PZ + n] = p[2]
+                f[_NX + n] = nn[0]
+                f[_NY + n] = nn[1]
+                f[_NZ + n] = nn[2]
+                f[_TU + n] = f0 * uv[i0, 0] + f1 * uv[i1, 0] + f2 * uv[i2, 0]
+                f[_TV + n] = f0 * uv[i0, 1] + f1 * uv[i1, 1] + f2 * uv[i2, 1]
+                cols[n] = c
+                n += 1
+            # one call site with plain int64 arguments: one compiled chunk kernel
+            if n == _CHUNK or (n > 0 and c == width - 1):
+                _terrain_chunk(out, np.int64(r), cols, np.int64(n), f, k, texels, tex_dims, u)
                 n = 0
-        if n > 0:
-            _terrain_chunk(out, r, cols, n, f, k, texels, tex_dims, u)
 
 
 def shade_terrain(out, tri_id, id_base, setup, indices, world, normal, uv, normal_map,

@@ -395,22 +395,19 @@ def _shade_water(out, tri_id, id_lo, setup, indices, world, waves, t, refl, rw, 
         n = 0
         for c in range(width):
             kt = tri_id[r, c] - id_lo
-            if kt < 0 or kt >= n_tri:
-                continue
-            p = interpolate3(world, vertex_weights(setup, indices, kt, c + 0.5, y))
-            f[_PX + n] = p[0]
-            f[_PY + n] = p[1]
-            f[_PZ + n] = p[2]
-            f[_FX + n] = F32(c + 0.5)
-            cols[n] = c
-            n += 1
-            if n == _CHUNK:
-                _water_chunk(out, r, cols, n, f, k, F32(y), sw, sh, waves, t, refl, refl_dims,
-                             hmap, hmap_dims, u)
+            if kt >= 0 and kt < n_tri:
+                p = interpolate3(world, vertex_weights(setup, indices, kt, c + 0.5, y))
+                f[_PX + n] = p[0]
+                f[_PY + n] = p[1]
+                f[_PZ + n] = p[2]
+                f[_FX + n] = F32(c + 0.5)
+                cols[n] = c
+                n += 1
+            # one call site with plain int64 arguments: one compiled chunk kernel
+            if n == _CHUNK or (n > 0 and c == width - 1):
+                _water_chunk(out, np.int64(r), cols, np.int64(n), f, k, F32(y), sw, sh, waves, t,
+                             refl, refl_dims, hmap, hmap_dims, u)
                 n = 0
-        if n > 0:
-            _water_chunk(out, r, cols, n, f, k, F32(y), sw, sh, waves, t, refl, refl_dims,
-                         hmap, hmap_dims, u)
 
 
 def shade_water(out, tri_id, id_base, setup, indices, world, t, reflection, height_map,

@@ -227,3 +227,40 @@ def test_a_loop_over_the_polynomials_is_vectorised():
     # over softgl.glsl.pow (a libm call) has none
     packed = re.findall(r"\bv(?:fmadd\d+|mul|add|sub)ps\s+%[yz]mm", asm)
     assert len(packed) >= 10, "pow loop did not vectorise"
+
+
+@kernel
+def _apply_fma(a, b, c, out):
+    for i in range(a.shape[0]):
+        out[i] = fm.fma(a[i], b[i], c[i])
+
+
+_finite32 = st.floats(-2.0 ** 60, 2.0 ** 60, width=32, allow_subnormal=False)
+
+
+@given(st.lists(st.tuples(_finite32, _finite32, _finite32), min_size=1, max_size=64))
+def test_fma_rounds_once(triples):
+    # GLSL fma: a * b + c with one rounding.  The exact value (fractions)
+    # must be at least as close to the result as to either neighbour, both
+    # in the SIMD loop body and in its scalar remainder.
+    from fractions import Fraction
+
+    a, b, c = (np.array(col, np.float32) for col in zip(*triples))
+    out = np.empty_like(a)
+    _apply_fma(a, b, c, out)
+    for ai, bi, ci, r in zip(a, b, c, out):
+        exact = Fraction(float(ai)) * Fraction(float(bi)) + Fraction(float(ci))
+        err = abs(Fraction(float(r)) - exact)
+        for nb in (np.nextafter(r, np.float32(-np.inf)), np.nextafter(r, np.float32(np.inf))):
+            if np.isfinite(nb):
+                assert err <= abs(Fraction(float(nb)) - exact)
+
+
+def test_fma_is_not_the_twice_rounded_sum():
+    # 1 + 2^-12 squared minus (1 + 2^-11): the product's last bit 2^-24 is
+    # lost by a separate multiply, kept by fma.
+    x = np.float32(1 + 2 ** -12)
+    out = np.empty(1, np.float32)
+    _apply_fma(np.array([x]), np.array([x]), np.array([-(1 + 2 ** -11)], np.float32), out)
+    assert out[0] == np.float32(2 ** -24)
+    assert x * x - np.float32(1 + 2 ** -11) == 0.0
