@@ -123,6 +123,10 @@ class VisibilityBuffer:
         self.height = height
         self.tri_id = np.full((height, width), -1, np.int32)
         self.depth = np.ones((height, width), np.float32)
+        # rasterize()'s setup arrays, kept from one call to the next: a
+        # fresh multi-megabyte array is fresh pages from the OS, and their
+        # first-touch faults cost as much as the setup itself
+        self._work = {}
 
     @property
     def shape(self):
@@ -171,27 +175,47 @@ def _check_geometry(pos_clip, indices):
     return np.ascontiguousarray(pos_clip), np.ascontiguousarray(indices)
 
 
-def _prepare(pos_clip, indices, width, height, cull_back, tile=config.TILE_SIZE):
-    """Setup and binning shared by every drawing path: returns :data:`Pieces`."""
+def work_array(work, name, shape, dtype):
+    """An uninitialised ``shape`` array from the reusable store ``work`` (a dict), or a new one.
+
+    The store keeps one grow-only buffer per name; the array returned is a
+    view of it, valid until the next request of that name.
+    """
+    if work is None:
+        return np.empty(shape, dtype)
+    size = int(np.prod(shape))
+    buf = work.get(name)
+    if buf is None or buf.dtype != dtype or buf.shape[0] < size:
+        buf = np.empty(max(size, 1), dtype)
+        work[name] = buf
+    return buf[:size].reshape(shape)
+
+
+def _prepare(pos_clip, indices, width, height, cull_back, tile=config.TILE_SIZE, work=None):
+    """Setup and binning shared by every drawing path: returns :data:`Pieces`.
+
+    ``work``: a dict of reusable arrays (:func:`work_array`), or None.
+    """
     n = pos_clip.shape[0]
     t = indices.shape[0]
-    code = np.empty(n, np.int64)
-    fix = np.empty((n, 2), np.int64)
-    win = np.empty((n, 3), np.float64)
+    code = work_array(work, "code", (n,), np.int64)
+    fix = work_array(work, "fix", (n, 2), np.int64)
+    win = work_array(work, "win", (n, 3), np.float64)
     if n:
         _project_vertices(pos_clip, width, height, code, fix, win)
     # Pass 1: every unclipped triangle writes its piece into slot t.  Pass 2:
     # clipped triangles (rare) get MAX_PIECES slots each after the first T.
-    status = np.zeros(t, np.int8)
+    status = work_array(work, "status", (t,), np.int8)
+    status.fill(0)
     # Room for the clipped triangles is only known after pass 1, so slots
     # are allocated for the triangles that *may* need clipping (a vertex with
     # the CLIP bit), counted cheaply from the vertex outcodes first.
     may_clip = _count_may_clip(indices, code) if t else 0
     slots = t + MAX_PIECES * may_clip
-    edges = np.empty((slots, 9), np.int64)
-    bbox = np.empty((slots, 4), np.int32)
-    zplane = np.empty((slots, 3), np.float64)
-    ids = np.empty(slots, np.int32)
+    edges = work_array(work, "edges", (slots, 9), np.int64)
+    bbox = work_array(work, "bbox", (slots, 4), np.int32)
+    zplane = work_array(work, "zplane", (slots, 3), np.float64)
+    ids = work_array(work, "ids", (slots,), np.int32)
     if t:
         _setup_unclipped(pos_clip, indices, code, fix, win, width, height, bool(cull_back), status,
                          edges, bbox, zplane, ids)
@@ -249,7 +273,7 @@ def rasterize(vis: VisibilityBuffer, pos_clip, indices, *, cull_back=False, dept
     pos_clip, indices = _check_geometry(pos_clip, indices)
     func = _depth_func(depth_func)
     id_base = _check_id_base(id_base, indices.shape[0])
-    pieces = _prepare(pos_clip, indices, vis.width, vis.height, cull_back)
+    pieces = _prepare(pos_clip, indices, vis.width, vis.height, cull_back, work=vis._work)
     if pieces.count:
         raster_tiles(pieces.tile_start, pieces.tile_items, pieces.edges, pieces.bbox, pieces.zplane,
                      pieces.ids, vis.width, vis.height, config.TILE_SIZE, pieces.ntx, func,

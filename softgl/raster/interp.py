@@ -103,18 +103,24 @@ def _triangle_setup(pos, indices, half_w, half_h, out):
             out[t, 8] = _THIRD
 
 
-def triangle_setup(pos_clip, indices, width, height):
+def triangle_setup(pos_clip, indices, width, height, out=None):
     """Per-triangle homogeneous edge functions, (T, 9) float64.
 
     ``pos_clip`` (N, 4) float32 clip positions and ``indices`` (T, 3) int32
     as given to :func:`softgl.raster.rasterize`; ``width, height`` is the
     viewport.  Row ``t`` is ``(a0, b0, c0, a1, b1, c1, a2, b2, c2)``, the
-    rows of ``M^-1`` (module docstring).
+    rows of ``M^-1`` (module docstring).  ``out``, if given, is a (T, 9)
+    float64 C-contiguous array to write into (reused across frames).
     """
     from . import _check_geometry
 
     pos_clip, indices = _check_geometry(pos_clip, indices)
-    out = np.empty((indices.shape[0], 9), np.float64)
+    shape = (indices.shape[0], 9)
+    if out is None:
+        out = np.empty(shape, np.float64)
+    elif not (isinstance(out, np.ndarray) and out.shape == shape and out.dtype == np.float64
+              and out.flags.c_contiguous and out.flags.writeable):
+        raise ValueError(f"triangle_setup: out must be a writeable C-contiguous {shape} float64 array")
     if indices.shape[0]:
         _triangle_setup(pos_clip, indices, 0.5 * float(width), 0.5 * float(height), out)
     return out

@@ -60,16 +60,25 @@ class Renderer:
         self.reflection_tex = self.reflection.color_texture(filter="linear", wrap="clamp_to_edge")
         self.vis = VisibilityBuffer(w, h)
         self.vis_reflection = VisibilityBuffer(w, h)
+        # Per-frame geometry arrays, reused (fresh large arrays cost page
+        # faults on first touch): clip positions and edge functions of the
+        # terrain for the main and the mirrored camera, and of the water.
+        n_t = self.terrain_idx.shape[0]
+        self._clip = {k: np.empty((self.terrain_world.shape[0], 4), np.float32)
+                      for k in ("main", "mirror")}
+        self._setup = {k: np.empty((n_t, 9), np.float64) for k in ("main", "mirror")}
+        self._water_setup = np.empty((self.water_idx.shape[0], 9), np.float64)
 
     # -------------------------------------------------------------- passes
-    def _terrain(self, fb, vis, view_proj, eye):
-        pos = terrain.to_clip(self.terrain_world, view_proj)
+    def _terrain(self, vis, view_proj, which):
+        pos = terrain.to_clip(self.terrain_world, view_proj, out=self._clip[which])
         rasterize(vis, pos, self.terrain_idx)
-        return pos, self.terrain_world, self.terrain_normal
+        return pos, which
 
     def _shade_terrain(self, fb, vis, geo, eye, mask=None):
-        pos, world, normal = geo
-        setup = triangle_setup(pos, self.terrain_idx, fb.width, fb.height)
+        pos, which = geo
+        world, normal = self.terrain_world, self.terrain_normal
+        setup = triangle_setup(pos, self.terrain_idx, fb.width, fb.height, out=self._setup[which])
         terrain.shade_terrain(fb.color, vis.tri_id, 0, setup, self.terrain_idx, world, normal,
                               self.uv, self.normal_map, self.scene.shading, eye, mask)
 
@@ -107,7 +116,7 @@ class Renderer:
         geo = None
         n_terrain = self.terrain_idx.shape[0]
         if "terrain" in passes:
-            geo = self._terrain(fb, vis, fi.view_proj, eye)
+            geo = self._terrain(vis, fi.view_proj, "main")
         if "water" in passes:
             wpos, wworld = water.water_vertex(self.water_xz, fi.view_proj, fi.t, s.water)
             n_water = self.water_idx.shape[0]
@@ -128,7 +137,7 @@ class Renderer:
             np.copyto(rvis.depth, np.float32(0.0), where=~needed)
             eye_m = fi.mirror.world_basis()[0]
             if "terrain" in passes:
-                mgeo = self._terrain(self.reflection, rvis, fi.mirror_view_proj, eye_m)
+                mgeo = self._terrain(rvis, fi.mirror_view_proj, "mirror")
                 self._shade_terrain(self.reflection, rvis, mgeo, eye_m, needed)
             if "sky" in passes:
                 aurora.shade_sky(self.reflection.color, needed & (rvis.tri_id < 0),
@@ -141,7 +150,7 @@ class Renderer:
             self._shade_terrain(fb, vis, geo, eye)
         t3 = clock()
         if "water" in passes:
-            wsetup = triangle_setup(wpos, self.water_idx, fb.width, fb.height)
+            wsetup = triangle_setup(wpos, self.water_idx, fb.width, fb.height, out=self._water_setup)
             water.shade_water(fb.color, vis.tri_id, n_terrain, wsetup, self.water_idx, wworld,
                               fi.t, self.reflection_tex, self.height_tex, s.water, eye, s.terrain)
         t4 = clock()

@@ -145,9 +145,17 @@ def terrain_geometry(uv, height, params: TerrainParams = TerrainParams()):
     return world, normal
 
 
-def to_clip(world, view_proj):
-    """Clip-space positions (N, 4) float32 of world positions (N, 3) for a (4, 4) matrix."""
-    out = np.empty((world.shape[0], 4), np.float32)
+def to_clip(world, view_proj, out=None):
+    """Clip-space positions (N, 4) float32 of world positions (N, 3) for a (4, 4) matrix.
+
+    ``out``, if given, is an (N, 4) float32 C-contiguous array to write into.
+    """
+    shape = (world.shape[0], 4)
+    if out is None:
+        out = np.empty(shape, np.float32)
+    elif not (isinstance(out, np.ndarray) and out.shape == shape and out.dtype == np.float32
+              and out.flags.c_contiguous and out.flags.writeable):
+        raise ValueError(f"to_clip: out must be a writeable C-contiguous {shape} float32 array")
     _to_clip(world, np.ascontiguousarray(view_proj, dtype=np.float32), out)
     return out
 
