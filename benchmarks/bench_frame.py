@@ -27,6 +27,8 @@ import sys
 import tempfile
 import time
 
+import numpy as np
+
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, ROOT)
 
@@ -51,7 +53,9 @@ def measure(size, frames, still=False, gl=True, terrain_resolution=256):
     kw = {"camera": Camera(eye=(0.0, 1.7, 9.0), target=(0.0, 0.5, -4.0))} if still else {}
     scene = ColdPlace(width=size[0], height=size[1], terrain_resolution=terrain_resolution, **kw)
     times = [0.5 + 0.7 * i for i in range(frames)]
-    ours = time_renderer(Renderer(scene).render, times)
+    renderer = Renderer(scene)
+    frame = np.empty((size[1], size[0], 4), np.float32)   # one frame buffer, reused
+    ours = time_renderer(lambda t, d: renderer.render(t, d, out=frame), times)
     theirs = None
     if gl:
         from softgl.reference import open_reference

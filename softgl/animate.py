@@ -76,9 +76,10 @@ def render_frames(scene, folder: str, times, *, resume=False, progress=True, ren
         todo = list(range(len(paths)))
     bar = _progress(len(paths), len(paths) - len(todo), progress)
     renderer = renderer or Renderer(scene)
+    frame = None   # one frame buffer for the whole run: each frame is saved before the next
     try:
         for i in todo:
-            frame = renderer.render(float(times[i]))
+            frame = renderer.render(float(times[i]), out=frame)
             save_image(paths[i], frame[..., :3])
             if bar is not None:
                 bar.update(1)

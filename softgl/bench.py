@@ -42,6 +42,7 @@ def format_table(rows, columns, title=None):
 
 def run_bench(size=(1280, 720), frames=5, gl=True, still=False, out=print):
     import numba
+    import numpy as np
 
     from .camera import Camera
     from .scenes import ColdPlace
@@ -52,7 +53,8 @@ def run_bench(size=(1280, 720), frames=5, gl=True, still=False, out=print):
     scene = ColdPlace(width=w, height=h, **kw)
     times = [0.5 + 0.7 * i for i in range(max(1, int(frames)))]
     renderer = Renderer(scene)
-    ours = time_renderer(renderer.render, times)
+    frame = np.empty((h, w, 4), np.float32)   # one frame buffer, as a real-time loop keeps
+    ours = time_renderer(lambda t, d: renderer.render(t, d, out=frame), times)
     theirs = None
     gl_name = "llvmpipe"
     if gl:

@@ -48,10 +48,15 @@ def _col_dilate(src, ry, out):
             out[r, c] = 1 if count[c] > 0 else 0
 
 
-def id_range_mask(tri_id, lo_id, hi_id, rx, ry):
-    """(H, W) bool: pixels within (rx, ry) pixels of one whose id is in [lo_id, hi_id)."""
-    rows = np.empty(tri_id.shape, np.uint8)
+def id_range_mask(tri_id, lo_id, hi_id, rx, ry, work=None):
+    """(H, W) bool: pixels within (rx, ry) pixels of one whose id is in [lo_id, hi_id).
+
+    ``work``, if given, is a pair of (H, W) uint8 arrays reused for the
+    row pass and the result (the result is then a view of the second).
+    """
+    if work is None:
+        work = (np.empty(tri_id.shape, np.uint8), np.empty(tri_id.shape, np.uint8))
+    rows, out = work
     _row_dilate(tri_id, int(lo_id), int(hi_id), int(rx), rows)
-    out = np.empty(tri_id.shape, np.uint8)
     _col_dilate(rows, int(ry), out)
     return out.view(np.bool_)

@@ -68,6 +68,8 @@ class Renderer:
                       for k in ("main", "mirror")}
         self._setup = {k: np.empty((n_t, 9), np.float64) for k in ("main", "mirror")}
         self._water_setup = np.empty((self.water_idx.shape[0], 9), np.float64)
+        self._mask_work = (np.empty((h, w), np.uint8), np.empty((h, w), np.uint8))
+        self._sky_mask = np.empty((h, w), np.bool_)
 
     # -------------------------------------------------------------- passes
     def _terrain(self, vis, view_proj, which):
@@ -96,11 +98,20 @@ class Renderer:
         shift = abs(s.water.distortion) * g / np.sqrt(1.0 + g * g)
         return int(np.ceil(shift * s.width)) + 2, int(np.ceil(shift * s.height)) + 2
 
-    def render(self, t, timings: dict | None = None) -> np.ndarray:
+    def render(self, t, timings: dict | None = None, out: np.ndarray | None = None) -> np.ndarray:
         """The frame at time ``t``: (H, W, 4) float32, row 0 at the top.
 
-        ``timings``, if given, receives the seconds each pass took.
+        ``timings``, if given, receives the seconds each pass took.  ``out``,
+        if given, is an (H, W, 4) float32 C-contiguous array the frame is
+        written into and returned (reusing one saves the page faults of a
+        fresh frame-sized array every frame); otherwise a new array.
         """
+        s = self.scene
+        if out is not None and not (isinstance(out, np.ndarray) and out.dtype == np.float32
+                                    and out.shape == (s.height, s.width, 4)
+                                    and out.flags.c_contiguous and out.flags.writeable):
+            raise ValueError(f"out must be a writeable C-contiguous ({s.height}, {s.width}, 4) "
+                             "float32 array")
         s = self.scene
         fi = s.frame_inputs(t)
         passes = s.passes
@@ -128,7 +139,8 @@ class Renderer:
         self.reflection.clear(CLEAR, depth=None)
         if use_reflection:
             rx, ry = self.reflection_margin()
-            needed = id_range_mask(vis.tri_id, n_terrain, n_terrain + n_water, rx, ry)
+            needed = id_range_mask(vis.tri_id, n_terrain, n_terrain + n_water, rx, ry,
+                                   work=self._mask_work)
             rvis = self.vis_reflection
             rvis.clear()
             # Depth 0 (the near plane) where no water looks: every fragment
@@ -140,7 +152,9 @@ class Renderer:
                 mgeo = self._terrain(rvis, fi.mirror_view_proj, "mirror")
                 self._shade_terrain(self.reflection, rvis, mgeo, eye_m, needed)
             if "sky" in passes:
-                aurora.shade_sky(self.reflection.color, needed & (rvis.tri_id < 0),
+                sky = np.less(rvis.tri_id, 0, out=self._sky_mask)
+                np.logical_and(sky, needed, out=sky)
+                aurora.shade_sky(self.reflection.color, sky,
                                  _aurora_uniforms(fi.mirror, fi.t, aspect))
         t2 = clock()
 
@@ -155,13 +169,17 @@ class Renderer:
                               fi.t, self.reflection_tex, self.height_tex, s.water, eye, s.terrain)
         t4 = clock()
         if "sky" in passes:
-            aurora.shade_sky(fb.color, vis.tri_id < 0, _aurora_uniforms(fi.camera, fi.t, aspect))
+            aurora.shade_sky(fb.color, np.less(vis.tri_id, 0, out=self._sky_mask),
+                             _aurora_uniforms(fi.camera, fi.t, aspect))
         t5 = clock()
 
         # 3. Snow over the main framebuffer's colour.
         if "snow" in passes:
             u = snow.SnowUniforms(time=fi.t, count=s.snow_count, intensity=s.snow_intensity)
-            frame = snow.apply_snow(fb.color, u, method=s.snow)
+            frame = snow.apply_snow(fb.color, u, method=s.snow, out=out)
+        elif out is not None:
+            np.copyto(out, fb.color)
+            frame = out
         else:
             frame = fb.color.copy()
         t6 = clock()

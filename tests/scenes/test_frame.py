@@ -88,3 +88,16 @@ def test_bad_times_are_rejected(t):
     r = Renderer(ColdPlace(width=16, height=9, terrain_resolution=8, water_resolution=4))
     with pytest.raises(ValueError, match="time must be"):
         r.render(t)
+
+
+def test_render_into_a_reused_frame_buffer_gives_the_same_frames():
+    for passes in (None, ("terrain", "water", "reflection", "sky")):
+        kw = {} if passes is None else {"passes": passes}
+        scene = ColdPlace(width=48, height=27, terrain_resolution=32, water_resolution=8, **kw)
+        r = Renderer(scene)
+        buf = np.full((27, 48, 4), np.nan, np.float32)
+        for t in (0.3, 1.1):
+            assert r.render(t, out=buf) is buf
+            np.testing.assert_array_equal(buf, Renderer(scene).render(t))
+    with pytest.raises(ValueError, match="out must be"):
+        r.render(0.0, out=np.empty((27, 48, 3), np.float32))
