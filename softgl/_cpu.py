@@ -5,7 +5,8 @@ LLVM compiles for the host CPU, but on CPUs with AVX-512 it prefers
 early AVX-512 parts).  softgl's vectorised kernels are arithmetic-bound
 (the aurora's ray march above all), and on such CPUs they run faster with
 512-bit vectors: ``softgl bench`` at 1280x720 on the development machine
-gave 123 ms a frame against 148 ms, the sky 20 ms against 33.5 ms.  So:
+gave 123 ms a frame against 148 ms, the sky 20 ms against 33.5 ms (before
+the span kernels of the water and terrain).  So:
 
 * ``SOFTGL_VECTOR_WIDTH=auto`` (the default): 512-bit vectors on CPUs with
   AVX-512F (softgl sets ``NUMBA_CPU_FEATURES`` to the host's features with
@@ -13,13 +14,10 @@ gave 123 ms a frame against 148 ms, the sky 20 ms against 33.5 ms.  So:
 * ``SOFTGL_VECTOR_WIDTH=256``: LLVM's default for the host CPU;
 * ``SOFTGL_VECTOR_WIDTH=512``: the same as ``auto``, spelled out.
 
-Frames are bit-identical across runs, processes and thread counts for one
-choice on one CPU.  The last bits of a frame do depend on the width (a
-vector lane and the scalar remainder of a loop may round a square root or
-a division apart, and which pixels fall in which depends on the width), so
-a deployment that combines frames from several machines (a distributed
-animation) should give every process the same CPU type and the same
-setting.
+The choice changes speed, not pixels: kernels compile with no fast-math
+flag that lets a vector lane round differently from a scalar one
+(:data:`softgl.config.FASTMATH`), so frames are bit-identical with 256- and
+512-bit vectors (``tests/test_vector_width.py`` renders both and compares).
 
 Nothing is changed when ``NUMBA_CPU_FEATURES`` is already set, or when
 Numba was imported before softgl (its configuration is read once).  The

@@ -20,15 +20,21 @@ TILE_SIZE = 64
 #: run-time alias checks.
 SPAN_CHUNK = 256
 
-#: LLVM fast-math flags used by every kernel. ``nnan`` and ``ninf`` are left
-#: out on purpose so NaN and infinity checks survive optimisation; ``reassoc``
-#: is left out so results do not depend on how LLVM chose to vectorise a
-#: reduction; ``contract`` (fusing a multiply and an add into an FMA) is left
-#: out because Numba's JIT and the object code it writes to the disk cache
-#: fuse differently: with it, a kernel compiled in this process and the same
-#: kernel loaded from the cache in the next disagree in the last bit, and
-#: frames would depend on whether the cache was warm (measured on the aurora).
-FASTMATH = frozenset({"nsz", "arcp", "afn"})
+#: LLVM fast-math flags used by every kernel: ``nsz`` (the sign of a zero
+#: may be ignored) and nothing else.  ``nnan`` and ``ninf`` would let
+#: optimisation remove NaN and infinity checks; ``reassoc`` would make results
+#: depend on how LLVM vectorised a reduction; ``contract`` (fusing a multiply
+#: and an add into an FMA) makes Numba's JIT and the object code it writes to
+#: the disk cache disagree in the last bit (kernels that want an FMA ask for
+#: one with ``softgl.glsl.fastmath.fma``); ``arcp`` and ``afn`` let LLVM turn
+#: a vector loop's divisions and square roots into reciprocal estimates that
+#: the scalar remainder of the same loop does not use, so a pixel's value
+#: would depend on where in its span it fell, on the SIMD width and on which
+#: other pixels were shaded with it.  Without them every lane computes plain
+#: IEEE float32: frames are identical with 256- and 512-bit vectors, and a
+#: pixel shaded alone equals the same pixel shaded in a span (measured cost
+#: of dropping them: within the run-to-run noise of ``softgl bench``).
+FASTMATH = frozenset({"nsz"})
 
 #: The largest framebuffer side the library accepts (GL_MAX_VIEWPORT_DIMS of
 #: llvmpipe is 16384).

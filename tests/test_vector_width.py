@@ -33,3 +33,22 @@ def test_auto_uses_512_bit_vectors_exactly_on_avx512_cpus():
         assert "no AVX-512" in auto
     assert _width_in_fresh_process(SOFTGL_VECTOR_WIDTH="256").startswith("LLVM's default")
     assert "is not auto, 256 or 512" in _width_in_fresh_process(SOFTGL_VECTOR_WIDTH="1024")
+
+
+_FRAME = ("import sys, numpy as np; from softgl.scenes import ColdPlace; "
+          "from softgl.scenes.pipeline import Renderer; "
+          "r = Renderer(ColdPlace(width=80, height=45, terrain_resolution=48, water_resolution=12)); "
+          "sys.stdout.buffer.write(b''.join(r.render(t).tobytes() for t in (0.4, 2.2)))")
+
+
+def test_frames_are_bit_identical_with_256_and_512_bit_vectors():
+    if not llvm.get_host_cpu_features().get("avx512f", False):
+        pytest.skip("needs an AVX-512 CPU to compare the two widths")
+    outs = []
+    for width in ("256", "512"):
+        env = {k: v for k, v in os.environ.items() if k != "NUMBA_CPU_FEATURES"}
+        env["SOFTGL_VECTOR_WIDTH"] = width   # (the kernel cache keys on the CPU features)
+        outs.append(subprocess.run([sys.executable, "-c", _FRAME], env=env, capture_output=True,
+                                   check=True).stdout)
+    assert len(outs[0]) == 2 * 80 * 45 * 4 * 4
+    assert outs[0] == outs[1]

@@ -60,3 +60,20 @@ def id_range_mask(tri_id, lo_id, hi_id, rx, ry, work=None):
     _row_dilate(tri_id, int(lo_id), int(hi_id), int(rx), rows)
     _col_dilate(rows, int(ry), out)
     return out.view(np.bool_)
+
+
+@parallel_kernel
+def _copy_ids(dst, src, tri_id, lo_id, hi_id, mask, use_mask):
+    height, width = tri_id.shape
+    for r in prange(height):
+        for c in range(width):
+            v = tri_id[r, c]
+            if lo_id <= v < hi_id and (not use_mask or mask[r, c] != 0):
+                for ch in range(4):
+                    dst[r, c, ch] = src[r, c, ch]
+
+
+def copy_where_ids(dst, src, tri_id, lo_id, hi_id, mask=None):
+    """Copy the RGBA pixels of ``src`` into ``dst`` where ``lo_id <= tri_id < hi_id`` (and ``mask``)."""
+    m = np.ones((1, 1), np.uint8) if mask is None else np.ascontiguousarray(mask).view(np.uint8)
+    _copy_ids(dst, src, tri_id, int(lo_id), int(hi_id), m, mask is not None)

@@ -19,11 +19,21 @@ allocated but the returned image).  :meth:`Renderer.render` runs:
 3. **snow**: the paper's post-process over the main framebuffer's colour.
 
 Each pass can be switched off through ``ColdPlace.passes``.
+
+With the sky on, every pixel a pass's target is read at gets written, so
+the colour targets are not cleared.  With a still camera (the same view as
+the previous frame) the terrain, which does not change with time, is not
+rasterized or shaded again: from the second such frame on its coverage and
+colours (the mirrored view's in full) are kept and copied in where the frame
+needs them (:meth:`Renderer._static_layers`), which gives the same bits as
+rendering them afresh, since every kernel's pixels are independent of which
+other pixels it shades (``softgl.config.FASTMATH``).
 """
 
 from __future__ import annotations
 
 import time
+from collections import namedtuple
 
 import numpy as np
 
@@ -31,9 +41,11 @@ from ..framebuffer import Framebuffer
 from ..raster import VisibilityBuffer, rasterize, triangle_setup
 from ..shaders import aurora, snow, terrain, water
 from ..texture import Texture2D
-from .masks import id_range_mask
+from .masks import copy_where_ids, id_range_mask
 
 CLEAR = (0.0, 0.0, 0.0, 1.0)
+
+_StaticLayers = namedtuple("_StaticLayers", "tri_id depth color mirror_tri_id mirror_color")
 
 
 def _aurora_uniforms(cam, t, aspect):
@@ -69,6 +81,8 @@ class Renderer:
         self._setup = {k: np.empty((n_t, 9), np.float64) for k in ("main", "mirror")}
         self._water_setup = np.empty((self.water_idx.shape[0], 9), np.float64)
         self._mask_work = (np.empty((h, w), np.uint8), np.empty((h, w), np.uint8))
+        self._last_camera = None   # see _static_layers
+        self._static = None
         self._sky_mask = np.empty((h, w), np.bool_)
 
     # -------------------------------------------------------------- passes
@@ -98,6 +112,44 @@ class Renderer:
         shift = abs(s.water.distortion) * g / np.sqrt(1.0 + g * g)
         return int(np.ceil(shift * s.width)) + 2, int(np.ceil(shift * s.height)) + 2
 
+    def _static_layers(self, fi, eye, eye_m, use_reflection):
+        """The terrain's coverage and colours, kept while the camera stands still.
+
+        Nothing of the terrain depends on time: with the same camera (and so
+        the same mirrored camera) as the previous frame, its visibility
+        buffer and shaded colours are those of the previous frame.  From the
+        second frame of a still camera on, they are rendered once in full
+        (the mirrored view unmasked, as a full render would) and copied in
+        where needed; any other frame returns None and renders them afresh.
+        """
+        if "terrain" not in self.scene.passes:
+            return None
+        key = (np.asarray(fi.view_proj, np.float32).tobytes(),
+               np.asarray(fi.mirror_view_proj, np.float32).tobytes(),
+               tuple(float(x) for x in eye), tuple(float(x) for x in eye_m), use_reflection)
+        last, self._last_camera = self._last_camera, key
+        if key != last:
+            self._static = None
+            return None
+        if self._static is not None:
+            return self._static
+        w, h = self.scene.width, self.scene.height
+        vis = VisibilityBuffer(w, h)
+        fb = Framebuffer(w, h, depth=False)
+        fb.clear(CLEAR, depth=None)
+        geo = self._terrain(vis, fi.view_proj, "main")
+        self._shade_terrain(fb, vis, geo, eye)
+        mirror_tri_id = mirror_color = None
+        if use_reflection:
+            rvis = VisibilityBuffer(w, h)
+            rfb = Framebuffer(w, h, depth=False)
+            rfb.clear(CLEAR, depth=None)
+            mgeo = self._terrain(rvis, fi.mirror_view_proj, "mirror")
+            self._shade_terrain(rfb, rvis, mgeo, eye_m)
+            mirror_tri_id, mirror_color = rvis.tri_id, rfb.color
+        self._static = _StaticLayers(vis.tri_id, vis.depth, fb.color, mirror_tri_id, mirror_color)
+        return self._static
+
     def render(self, t, timings: dict | None = None, out: np.ndarray | None = None) -> np.ndarray:
         """The frame at time ``t``: (H, W, 4) float32, row 0 at the top.
 
@@ -112,22 +164,28 @@ class Renderer:
                                     and out.flags.c_contiguous and out.flags.writeable):
             raise ValueError(f"out must be a writeable C-contiguous ({s.height}, {s.width}, 4) "
                              "float32 array")
-        s = self.scene
         fi = s.frame_inputs(t)
         passes = s.passes
         aspect = s.width / s.height
         clock = time.perf_counter
         t0 = clock()
+        fb, vis = self.main, self.vis
+        eye = fi.camera.world_basis()[0]
+        eye_m = fi.mirror.world_basis()[0]
+        n_terrain = self.terrain_idx.shape[0]
+        use_reflection = "reflection" in passes and "water" in passes
+        static = self._static_layers(fi, eye, eye_m, use_reflection)
 
         # Main-pass coverage first: terrain then water into one visibility
         # buffer.  The water's pixels tell the reflection pass where it is read.
-        fb, vis = self.main, self.vis
-        vis.clear()
-        eye = fi.camera.world_basis()[0]
         geo = None
-        n_terrain = self.terrain_idx.shape[0]
-        if "terrain" in passes:
-            geo = self._terrain(vis, fi.view_proj, "main")
+        if static is not None:
+            np.copyto(vis.tri_id, static.tri_id)
+            np.copyto(vis.depth, static.depth)
+        else:
+            vis.clear()
+            if "terrain" in passes:
+                geo = self._terrain(vis, fi.view_proj, "main")
         if "water" in passes:
             wpos, wworld = water.water_vertex(self.water_xz, fi.view_proj, fi.t, s.water)
             n_water = self.water_idx.shape[0]
@@ -135,32 +193,43 @@ class Renderer:
         t1 = clock()
 
         # 1. The reflection pass, shaded only where the water will sample it.
-        use_reflection = "reflection" in passes and "water" in passes
-        self.reflection.clear(CLEAR, depth=None)
+        # With the sky on, every such pixel is written (terrain or sky), so
+        # the target needs no clear; the others are never read.
+        if not (use_reflection and "sky" in passes):
+            self.reflection.clear(CLEAR, depth=None)
         if use_reflection:
             rx, ry = self.reflection_margin()
             needed = id_range_mask(vis.tri_id, n_terrain, n_terrain + n_water, rx, ry,
                                    work=self._mask_work)
-            rvis = self.vis_reflection
-            rvis.clear()
-            # Depth 0 (the near plane) where no water looks: every fragment
-            # there fails the depth test, and the rasterizer's per-tile
-            # early-z skips the tiles that lie wholly outside, as a stencil would.
-            np.copyto(rvis.depth, np.float32(0.0), where=~needed)
-            eye_m = fi.mirror.world_basis()[0]
-            if "terrain" in passes:
-                mgeo = self._terrain(rvis, fi.mirror_view_proj, "mirror")
-                self._shade_terrain(self.reflection, rvis, mgeo, eye_m, needed)
+            if static is not None:
+                mirror_ids = static.mirror_tri_id
+                copy_where_ids(self.reflection.color, static.mirror_color, mirror_ids, 0,
+                               n_terrain, needed)
+            else:
+                rvis = self.vis_reflection
+                rvis.clear()
+                # Depth 0 (the near plane) where no water looks: every fragment
+                # there fails the depth test, and the rasterizer's per-tile
+                # early-z skips the tiles that lie wholly outside, as a stencil would.
+                np.copyto(rvis.depth, np.float32(0.0), where=~needed)
+                if "terrain" in passes:
+                    mgeo = self._terrain(rvis, fi.mirror_view_proj, "mirror")
+                    self._shade_terrain(self.reflection, rvis, mgeo, eye_m, needed)
+                mirror_ids = rvis.tri_id
             if "sky" in passes:
-                sky = np.less(rvis.tri_id, 0, out=self._sky_mask)
+                sky = np.less(mirror_ids, 0, out=self._sky_mask)
                 np.logical_and(sky, needed, out=sky)
                 aurora.shade_sky(self.reflection.color, sky,
                                  _aurora_uniforms(fi.mirror, fi.t, aspect))
         t2 = clock()
 
-        # 2. The main pass's shading: terrain, water (reading the reflection), sky.
-        fb.clear(CLEAR, depth=None)
-        if geo is not None:
+        # 2. The main pass's shading: terrain, water (reading the reflection),
+        # sky.  With the sky on every pixel is written: no clear.
+        if "sky" not in passes:
+            fb.clear(CLEAR, depth=None)
+        if static is not None:
+            copy_where_ids(fb.color, static.color, vis.tri_id, 0, n_terrain)
+        elif geo is not None:
             self._shade_terrain(fb, vis, geo, eye)
         t3 = clock()
         if "water" in passes:

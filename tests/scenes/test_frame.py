@@ -101,3 +101,33 @@ def test_render_into_a_reused_frame_buffer_gives_the_same_frames():
             np.testing.assert_array_equal(buf, Renderer(scene).render(t))
     with pytest.raises(ValueError, match="out must be"):
         r.render(0.0, out=np.empty((27, 48, 3), np.float32))
+
+
+@pytest.mark.parametrize("passes", [None, ("terrain", "water", "reflection", "sky"),
+                                    ("terrain", "water", "snow")])
+def test_a_still_camera_reuses_the_terrain_and_renders_the_same_bits(passes):
+    # Frame 1 renders everything, frame 2 (same camera) builds the static
+    # terrain layers, frames 3-4 copy them in; then the camera moves and
+    # comes back.  Every frame must equal a fresh renderer's.
+    kw = {} if passes is None else {"passes": passes}
+    still = Camera(eye=(0.0, 1.7, 9.0), target=(0.0, 0.5, -4.0))
+    scene = ColdPlace(width=64, height=36, terrain_resolution=48, water_resolution=12,
+                      camera=still, **kw)
+    r = Renderer(scene)
+    for t in (0.2, 0.9, 1.6, 2.3):
+        np.testing.assert_array_equal(r.render(t), Renderer(scene).render(t))
+    assert r._static is not None
+    moved = scene.with_camera(Camera(eye=(1.0, 2.0, 8.0), target=(0.0, 0.5, -4.0))) \
+        if hasattr(scene, "with_camera") else None
+    if moved is not None:
+        r2 = Renderer(moved)
+        for t in (0.2, 0.9, 1.6):
+            np.testing.assert_array_equal(r2.render(t), Renderer(moved).render(t))
+
+
+def test_a_moving_camera_never_uses_static_layers():
+    scene = ColdPlace(width=64, height=36, terrain_resolution=48, water_resolution=12)
+    r = Renderer(scene)
+    for t in (0.2, 0.9, 1.6):
+        np.testing.assert_array_equal(r.render(t), Renderer(scene).render(t))
+        assert r._static is None

@@ -119,10 +119,10 @@ def test_shade_sky_writes_only_masked_pixels(rng, kernel, dtype):
     result = aurora.shade_sky(out, mask.astype(dtype), u, kernel=kernel)
     assert result is out
     assert np.all(out[~mask] == -7.0)
-    # Vector and scalar lanes may round a division or square root apart, and
-    # the inverse power near a filament turns an ulp of rz into ~1e-6 here.
-    tol = 0.0 if kernel == "reference" else 1e-5
-    np.testing.assert_allclose(out[mask], full[mask], rtol=0, atol=tol)
+    # Exact for both kernels: every SIMD lane computes what the scalar
+    # remainder would (softgl.config.FASTMATH), so a pixel does not depend on
+    # which span it was shaded in.
+    np.testing.assert_array_equal(out[mask], full[mask])
 
 
 def test_sky_color_is_the_reference_pixel():

@@ -114,7 +114,7 @@ def test_fast_terrain_kernel_matches_the_one_fragment_at_a_time_kernel(masked):
     drawn = (ref[..., 3] == 1.0)
     assert drawn.sum(1).max() > 256
     assert np.array_equal(drawn, fast[..., 3] == 1.0)
-    np.testing.assert_allclose(fast, ref, rtol=0, atol=2e-6)
+    np.testing.assert_array_equal(fast, ref)   # same operations, same order: same bits
 
 
 def test_terrain_method_is_checked():

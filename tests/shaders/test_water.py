@@ -108,9 +108,9 @@ def test_fast_water_kernel_matches_the_one_fragment_at_a_time_kernel(t):
     covered = (ref[..., :3] != 0).any(-1)
     assert covered.sum(1).max() > 256
     assert np.array_equal(covered, (fast[..., :3] != 0).any(-1))
-    # The vectorised square roots and divisions round differently from the
-    # scalar ones: a few float32 ulps of the colour.
-    np.testing.assert_allclose(fast, ref, rtol=0, atol=5e-5)
+    # The same float32 operations in the same order, in SIMD lanes or one at
+    # a time (no fast-math flag lets a lane round differently): the same bits.
+    np.testing.assert_array_equal(fast, ref)
 
 
 def test_fast_water_kernel_needs_bilinear_textures():
