@@ -178,15 +178,17 @@ def _check_geometry(pos_clip, indices):
 def work_array(work, name, shape, dtype):
     """An uninitialised ``shape`` array from the reusable store ``work`` (a dict), or a new one.
 
-    The store keeps one grow-only buffer per name; the array returned is a
-    view of it, valid until the next request of that name.
+    The store keeps one grow-only buffer per name, with half as much again
+    as asked for (the number of clipped pieces varies from frame to frame),
+    so a store stops growing after the first frames; the array returned is
+    a view of it, valid until the next request of that name.
     """
     if work is None:
         return np.empty(shape, dtype)
     size = int(np.prod(shape))
     buf = work.get(name)
     if buf is None or buf.dtype != dtype or buf.shape[0] < size:
-        buf = np.empty(max(size, 1), dtype)
+        buf = np.empty(max(size + size // 2, 1), dtype)
         work[name] = buf
     return buf[:size].reshape(shape)
 

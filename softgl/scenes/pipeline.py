@@ -84,18 +84,53 @@ class Renderer:
         self._last_camera = None   # see _static_layers
         self._static = None
         self._sky_mask = np.empty((h, w), np.bool_)
+        # Terrain triangles wholly below the lowest the swell reaches: hidden
+        # under the water from a camera above it, clipped by the mirrored
+        # camera's near plane (see _terrain_triangles).
+        self._swell_bound = float(np.abs(water.wave_table(scene.water)[:, 4]).sum())
+        top = self.terrain_world[self.terrain_idx][:, :, 1].max(axis=1)
+        keep = top >= np.float32(scene.water.level - self._swell_bound)
+        self._terrain_idx_dry = np.ascontiguousarray(self.terrain_idx[keep])
+        self._tidx = {"main": self.terrain_idx, "mirror": self.terrain_idx}
 
     # -------------------------------------------------------------- passes
+    def _terrain_triangles(self, camera, eye):
+        """The terrain triangles each view needs this frame: {"main": ..., "mirror": ...}.
+
+        A triangle whose vertices all lie below ``level - A`` (A bounds the
+        swell) can never be seen: the mirrored camera's oblique near plane
+        (the plane y = level) clips it whole, and from an eye above
+        ``level + A`` over the terrain square (which the water grid covers)
+        every ray to it crosses the water surface first, nearer by more than
+        the near plane's distance, so the water wins its depth test at every
+        pixel.  Leaving such triangles out gives the same visibility buffer
+        (ids renumbered within the list) with a third fewer triangles.
+        """
+        s = self.scene
+        half = 0.5 * float(s.terrain.size)
+        # A point of the view at distance d from the eye has view depth at
+        # least d * cos_max (the frustum's corner angle): the water's hit
+        # point, at least (eye.y - level - A) away, is beyond the near plane.
+        tan_y = np.tan(np.radians(float(camera.fov_y)) / 2.0)
+        cos_max = 1.0 / np.sqrt(1.0 + tan_y * tan_y * (1.0 + (s.width / s.height) ** 2))
+        margin = self._swell_bound + float(camera.near) / cos_max + 1e-3
+        above = ("water" in s.passes and abs(float(eye[0])) <= half
+                 and abs(float(eye[2])) <= half and float(eye[1]) > float(s.water.level) + margin)
+        dry = self._terrain_idx_dry
+        return {"main": dry if above else self.terrain_idx, "mirror": dry}
+
     def _terrain(self, vis, view_proj, which):
         pos = terrain.to_clip(self.terrain_world, view_proj, out=self._clip[which])
-        rasterize(vis, pos, self.terrain_idx)
+        rasterize(vis, pos, self._tidx[which])
         return pos, which
 
     def _shade_terrain(self, fb, vis, geo, eye, mask=None):
         pos, which = geo
+        idx = self._tidx[which]
         world, normal = self.terrain_world, self.terrain_normal
-        setup = triangle_setup(pos, self.terrain_idx, fb.width, fb.height, out=self._setup[which])
-        terrain.shade_terrain(fb.color, vis.tri_id, 0, setup, self.terrain_idx, world, normal,
+        setup = triangle_setup(pos, idx, fb.width, fb.height,
+                               out=self._setup[which][:idx.shape[0]])
+        terrain.shade_terrain(fb.color, vis.tri_id, 0, setup, idx, world, normal,
                               self.uv, self.normal_map, self.scene.shading, eye, mask)
 
     def reflection_margin(self):
@@ -172,7 +207,9 @@ class Renderer:
         fb, vis = self.main, self.vis
         eye = fi.camera.world_basis()[0]
         eye_m = fi.mirror.world_basis()[0]
-        n_terrain = self.terrain_idx.shape[0]
+        self._tidx = self._terrain_triangles(fi.camera, eye)
+        n_terrain = self._tidx["main"].shape[0]
+        n_mirror = self._tidx["mirror"].shape[0]
         use_reflection = "reflection" in passes and "water" in passes
         static = self._static_layers(fi, eye, eye_m, use_reflection)
 
@@ -204,7 +241,7 @@ class Renderer:
             if static is not None:
                 mirror_ids = static.mirror_tri_id
                 copy_where_ids(self.reflection.color, static.mirror_color, mirror_ids, 0,
-                               n_terrain, needed)
+                               n_mirror, needed)
             else:
                 rvis = self.vis_reflection
                 rvis.clear()

@@ -131,3 +131,21 @@ def test_a_moving_camera_never_uses_static_layers():
     for t in (0.2, 0.9, 1.6):
         np.testing.assert_array_equal(r.render(t), Renderer(scene).render(t))
         assert r._static is None
+
+
+@pytest.mark.parametrize("eye", [(0.0, 1.7, 9.0), (4.0, 0.4, -3.0), (2.0, 6.0, 2.0),
+                                 (0.0, 0.09, 4.0), (16.0, 2.0, 0.0)])
+def test_leaving_out_the_underwater_terrain_keeps_the_frame(eye):
+    # The renderer drops terrain triangles that lie wholly below the swell
+    # where they cannot be seen; the frame must equal one that draws them
+    # all.  Eyes high, low (just above the swell, where the rule must not
+    # apply), and outside the terrain square.
+    scene = ColdPlace(width=96, height=54, terrain_resolution=96, water_resolution=24,
+                      camera=Camera(eye=eye, target=(0.0, -0.3, -2.0)))
+    culled = Renderer(scene)
+    full = Renderer(scene)
+    full._terrain_triangles = lambda camera, e: {"main": full.terrain_idx,
+                                                 "mirror": full.terrain_idx}
+    assert culled._terrain_idx_dry.shape[0] < culled.terrain_idx.shape[0]
+    for t in (0.4, 1.8):
+        np.testing.assert_array_equal(culled.render(t), full.render(t))
