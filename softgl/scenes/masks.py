@@ -4,6 +4,7 @@ import numpy as np
 from numba import prange
 
 from .._jit import kernel, parallel_kernel
+from ..rows import row_stride
 
 
 @parallel_kernel
@@ -63,9 +64,10 @@ def id_range_mask(tri_id, lo_id, hi_id, rx, ry, work=None):
 
 
 @parallel_kernel
-def _copy_ids(dst, src, tri_id, lo_id, hi_id, mask, use_mask):
+def _copy_ids(dst, src, tri_id, lo_id, hi_id, mask, use_mask, stride):
     height, width = tri_id.shape
-    for r in prange(height):
+    for j in prange(height):
+        r = (j * stride) % height   # rows spread over the threads (softgl.rows)
         for c in range(width):
             v = tri_id[r, c]
             if lo_id <= v < hi_id and (not use_mask or mask[r, c] != 0):
@@ -76,4 +78,5 @@ def _copy_ids(dst, src, tri_id, lo_id, hi_id, mask, use_mask):
 def copy_where_ids(dst, src, tri_id, lo_id, hi_id, mask=None):
     """Copy the RGBA pixels of ``src`` into ``dst`` where ``lo_id <= tri_id < hi_id`` (and ``mask``)."""
     m = np.ones((1, 1), np.uint8) if mask is None else np.ascontiguousarray(mask).view(np.uint8)
-    _copy_ids(dst, src, tri_id, int(lo_id), int(hi_id), m, mask is not None)
+    _copy_ids(dst, src, tri_id, int(lo_id), int(hi_id), m, mask is not None,
+              row_stride(tri_id.shape[0]))

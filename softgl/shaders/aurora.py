@@ -61,7 +61,6 @@ about 5 s once; later processes load it from Numba's cache in about 0.3 s
 """
 
 from collections import namedtuple
-from math import gcd
 
 import numpy as np
 from numba import prange
@@ -72,6 +71,7 @@ from ..glsl.fastmath import fma
 from ..glsl import (
     abs, clamp, exp2, floor, mix, mix4, normalize3, pow, smoothstep, sin, cos,
 )
+from ..rows import row_stride
 from . import glsl_source
 
 #: GLSL source of the original (``softgl/shaders/glsl/aurora.frag``).
@@ -608,14 +608,6 @@ def _camera_tables(width, height, uniforms):
     return ndc_x, np.ascontiguousarray(base_rows, np.float32), tuple(np.float32(v) for v in side)
 
 
-def _row_stride(height):
-    """A stride near height / golden ratio that is coprime with height."""
-    s = max(1, int(height * 0.618))
-    while gcd(s, height) != 1:
-        s += 1
-    return s
-
-
 def _check_target(out):
     if not isinstance(out, np.ndarray) or out.dtype != np.float32 or out.ndim != 3 \
             or out.shape[2] != 4 or not out.flags.c_contiguous:
@@ -659,7 +651,7 @@ def shade_sky(out, mask, uniforms, *, kernel="fast"):
     elif kernel == "fast":
         step_dh, step_w, rot, pa0, pb0 = _frame_tables(u)
         ndc_x, base_rows, side = _camera_tables(w, h, u)
-        _sky_fast(out, mask8, full, _row_stride(h), ndc_x, base_rows, side,
+        _sky_fast(out, mask8, full, row_stride(h), ndc_x, base_rows, side,
                   step_dh, step_w, rot, pa0, pb0)
     else:
         raise ValueError(f"kernel must be 'fast' or 'reference', got {kernel!r}")

@@ -23,6 +23,7 @@ from ..glsl import clamp, cross3, dot3, length3, mix, normalize3
 from ..glsl import fastmath
 from ..config import SPAN_CHUNK
 from ..raster import interpolate3, vertex_weights
+from ..rows import row_stride
 from ..texture import base_level_linear, bilinear_blend, bilinear_footprint, texture
 
 F32 = np.float32
@@ -332,11 +333,12 @@ def _terrain_chunk(out, r, cols, n, f, k, texels, tex_dims, u):
 
 @parallel_kernel
 def _shade_terrain(out, tri_id, id_lo, setup, indices, world, normal, uv, texels, tw, th, ws, wt,
-                   u, mask, use_mask):
+                   u, mask, use_mask, stride):
     height = tri_id.shape[0]
     width = tri_id.shape[1]
     n_tri = indices.shape[0]
-    for r in prange(height):
+    for j in prange(height):
+        r = (j * stride) % height   # rows spread over the threads (softgl.rows)
         tex_dims = (tw, th, ws, wt)
         y = height - r - 0.5
         f = np.empty(_N_FLOAT * _CHUNK, np.float32)
@@ -385,7 +387,7 @@ def shade_terrain(out, tri_id, id_base, setup, indices, world, normal, uv, norma
     elif method == "fast":
         tex = base_level_linear(normal_map, "terrain: the normal map")
         _shade_terrain(out, tri_id, int(id_base), setup, indices, world, normal, uv, *tex, u, m,
-                       mask is not None)
+                       mask is not None, row_stride(tri_id.shape[0]))
     else:
         raise ValueError(f"terrain: method must be 'fast' or 'reference', got {method!r}")
 

@@ -31,6 +31,7 @@ from ..glsl import fastmath
 from ..optics import fresnel_reflectance, refraction3
 from ..config import SPAN_CHUNK
 from ..raster import interpolate3, vertex_weights
+from ..rows import row_stride
 from ..texture import base_level_linear, bilinear_blend, bilinear_footprint, texture
 
 F32 = np.float32
@@ -379,13 +380,14 @@ def _water_chunk(out, r, cols, n, f, k, frag_y, screen_w, screen_h, waves, t, re
 
 @parallel_kernel
 def _shade_water(out, tri_id, id_lo, setup, indices, world, waves, t, refl, rw, rh, rws, rwt,
-                 hmap, hw, hh, hws, hwt, u):
+                 hmap, hw, hh, hws, hwt, u, stride):
     height = tri_id.shape[0]
     width = tri_id.shape[1]
     n_tri = indices.shape[0]
     sw = F32(width)
     sh = F32(height)
-    for r in prange(height):
+    for j in prange(height):
+        r = (j * stride) % height   # rows spread over the threads (softgl.rows)
         refl_dims = (rw, rh, rws, rwt)
         hmap_dims = (hw, hh, hws, hwt)
         y = height - r - 0.5
@@ -431,6 +433,6 @@ def shade_water(out, tri_id, id_base, setup, indices, world, t, reflection, heig
         refl = base_level_linear(reflection, "water: the reflection texture")
         hmap = base_level_linear(height_map, "water: the height map")
         _shade_water(out, tri_id, int(id_base), setup, indices, world, waves, F32(t),
-                     *refl, *hmap, u)
+                     *refl, *hmap, u, row_stride(tri_id.shape[0]))
     else:
         raise ValueError(f"water: method must be 'fast' or 'reference', got {method!r}")
