@@ -45,7 +45,7 @@ def _env(**extra):
 
 def measure(size, frames, still=False, gl=True, terrain_resolution=256):
     """Median seconds per pass for softgl and (optionally) llvmpipe."""
-    from softgl.bench import time_renderer
+    from softgl.bench import time_renderer, time_renderers
     from softgl.camera import Camera
     from softgl.scenes import ColdPlace
     from softgl.scenes.pipeline import Renderer
@@ -55,17 +55,18 @@ def measure(size, frames, still=False, gl=True, terrain_resolution=256):
     times = [0.5 + 0.7 * i for i in range(frames)]
     renderer = Renderer(scene)
     frame = np.empty((size[1], size[0], 4), np.float32)   # one frame buffer, reused
-    ours = time_renderer(lambda t, d: renderer.render(t, d, out=frame), times)
-    theirs = None
-    if gl:
-        from softgl.reference import open_reference
-        from softgl.reference.scene import GLColdPlace
+    ours_render = lambda t, d: renderer.render(t, d, out=frame)  # noqa: E731
+    if not gl:
+        return time_renderer(ours_render, times), None
+    from softgl.reference import open_reference
+    from softgl.reference.scene import GLColdPlace
 
-        ref = open_reference()
-        g = GLColdPlace(ref, scene)
-        theirs = time_renderer(g.render, times)
-        g.release()
-        ref.release()
+    ref = open_reference()
+    g = GLColdPlace(ref, scene)
+    # frames alternate between the two, so drift in the machine's speed hits both alike
+    ours, theirs = time_renderers([ours_render, g.render], times)
+    g.release()
+    ref.release()
     return ours, theirs
 
 
@@ -149,6 +150,7 @@ def section_memory():
             "r = Renderer(ColdPlace(width={w}, height={h})); [r.render(0.5 * i) for i in range(3)]; "
             "print(json.dumps(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024))")
     rows = []
+    _child(code.format(w=64, h=36), _env())   # the kernels into the cache: compiling takes memory too
     for w, h in ((1280, 720), (1920, 1080)):
         mb = _child(code.format(w=w, h=h), _env())
         rows.append([f"{w}x{h}", f"{mb:.0f} MiB"])

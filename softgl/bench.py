@@ -1,9 +1,11 @@
 """``softgl bench``: per-pass timings of softgl and llvmpipe on the same frames.
 
 Both renderers draw the same :class:`~softgl.scenes.ColdPlace` frames (same
-size, geometry, uniforms, times) in the same process, one after the other;
+size, geometry, uniforms, times) in the same process, alternating frame by
+frame (so a change in the machine's speed during the run reaches both);
 the first frame of each is a warm-up (compilation, uploads) and is not
-counted.  The table shows the median over the timed frames.
+counted.  The table shows the median over the timed frames.  softgl renders
+into one reused frame buffer, as a real-time loop does.
 """
 
 from __future__ import annotations
@@ -26,6 +28,31 @@ def time_renderer(render, times, warmup_t=0.0):
         runs.append(d)
     keys = [k for k in PASS_ORDER if all(k in r for r in runs)]
     return {k: statistics.median(r[k] for r in runs) for k in keys}
+
+
+def time_renderers(renders, times, warmup_t=0.0):
+    """Like :func:`time_renderer` for several renderers, interleaved frame by frame.
+
+    Each time ``t`` is rendered by every renderer in turn before the next
+    time, so a change in the machine's speed during the run (other load,
+    clock changes) reaches all of them alike and their ratios stay fair.
+    Returns one dict of median seconds per pass for each renderer.
+    """
+    for render in renders:
+        render(warmup_t, {})
+    runs = [[] for _ in renders]
+    for t in times:
+        for render, rr in zip(renders, runs):
+            d = {}
+            t0 = time.perf_counter()
+            render(t, d)
+            d.setdefault("frame", time.perf_counter() - t0)
+            rr.append(d)
+    out = []
+    for rr in runs:
+        keys = [k for k in PASS_ORDER if all(k in r for r in rr)]
+        out.append({k: statistics.median(r[k] for r in rr) for k in keys})
+    return out
 
 
 def format_table(rows, columns, title=None):
@@ -54,9 +81,10 @@ def run_bench(size=(1280, 720), frames=5, gl=True, still=False, out=print):
     times = [0.5 + 0.7 * i for i in range(max(1, int(frames)))]
     renderer = Renderer(scene)
     frame = np.empty((h, w, 4), np.float32)   # one frame buffer, as a real-time loop keeps
-    ours = time_renderer(lambda t, d: renderer.render(t, d, out=frame), times)
+    ours_render = lambda t, d: renderer.render(t, d, out=frame)  # noqa: E731
     theirs = None
     gl_name = "llvmpipe"
+    glscene = ref = None
     if gl:
         from .reference import GLUnavailable, open_reference
         from .reference.scene import GLColdPlace
@@ -65,11 +93,15 @@ def run_bench(size=(1280, 720), frames=5, gl=True, still=False, out=print):
             ref = open_reference()
             gl_name = ref.renderer
             glscene = GLColdPlace(ref, scene)
-            theirs = time_renderer(glscene.render, times)
-            glscene.release()
-            ref.release()
         except GLUnavailable as exc:
             out(f"(no GL reference: {exc})")
+    if glscene is not None:
+        # softgl's and llvmpipe's frames alternate, so drift hits both alike
+        ours, theirs = time_renderers([ours_render, glscene.render], times)
+        glscene.release()
+        ref.release()
+    else:
+        ours = time_renderer(ours_render, times)
     rows = []
     for k in ours:
         a = ours[k] * 1e3

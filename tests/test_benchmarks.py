@@ -1,0 +1,16 @@
+"""The benchmark scripts still run (on tiny frames; their timings are not checked)."""
+
+import pathlib
+import subprocess
+import sys
+
+ROOT = pathlib.Path(__file__).resolve().parents[1]
+
+
+def test_bench_shading_runs_and_the_span_kernels_match_their_twins():
+    out = subprocess.run([sys.executable, str(ROOT / "benchmarks" / "bench_shading.py"),
+                          "--size", "96x54", "--repeat", "1"],
+                         capture_output=True, text=True, check=True, cwd=ROOT).stdout
+    rows = [line for line in out.splitlines() if line.startswith(("terrain", "water"))]
+    assert len(rows) == 3
+    assert all(line.rstrip().endswith("yes") for line in rows), out
