@@ -27,26 +27,50 @@ def _row_dilate(src, lo_id, hi_id, rx, out):
                 out[r, c] = 1
 
 
-@kernel
+@parallel_kernel
 def _col_dilate(src, ry, out):
-    # A sliding count per column over the rows r - ry .. r + ry, rows outer
-    # so every access is contiguous.
+    # A sliding count per column over the rows r - ry .. r + ry; blocks of
+    # columns in parallel, rows outer within a block so accesses stay
+    # contiguous.
     height, width = src.shape
-    count = np.zeros(width, np.int32)
-    for r in range(min(ry, height)):
+    n_blocks = (width + _COL_BLOCK - 1) // _COL_BLOCK
+    for b in prange(n_blocks):
+        c0 = b * _COL_BLOCK
+        c1 = min(c0 + _COL_BLOCK, width)
+        count = np.zeros(_COL_BLOCK, np.int32)
+        for r in range(min(ry, height)):
+            for c in range(c0, c1):
+                count[c - c0] += src[r, c]
+        for r in range(height):
+            add = r + ry
+            if add < height:
+                for c in range(c0, c1):
+                    count[c - c0] += src[add, c]
+            drop = r - ry - 1
+            if drop >= 0:
+                for c in range(c0, c1):
+                    count[c - c0] -= src[drop, c]
+            for c in range(c0, c1):
+                out[r, c] = 1 if count[c - c0] > 0 else 0
+
+
+_COL_BLOCK = 128
+
+
+@parallel_kernel
+def _stencil_clear(tri_id, depth, mask):
+    # tri_id = -1 everywhere; depth 1 where mask, else 0 (the near plane:
+    # every fragment fails the depth test there, as a stencil would)
+    height, width = tri_id.shape
+    for r in prange(height):
         for c in range(width):
-            count[c] += src[r, c]
-    for r in range(height):
-        add = r + ry
-        if add < height:
-            for c in range(width):
-                count[c] += src[add, c]
-        drop = r - ry - 1
-        if drop >= 0:
-            for c in range(width):
-                count[c] -= src[drop, c]
-        for c in range(width):
-            out[r, c] = 1 if count[c] > 0 else 0
+            tri_id[r, c] = -1
+            depth[r, c] = np.float32(1.0) if mask[r, c] != 0 else np.float32(0.0)
+
+
+def stencil_clear(vis, mask):
+    """Clear a visibility buffer so that only the pixels of ``mask`` (H, W bool) can be drawn."""
+    _stencil_clear(vis.tri_id, vis.depth, np.ascontiguousarray(mask).view(np.uint8))
 
 
 def id_range_mask(tri_id, lo_id, hi_id, rx, ry, work=None):

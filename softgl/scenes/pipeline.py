@@ -41,7 +41,7 @@ from ..framebuffer import Framebuffer
 from ..raster import VisibilityBuffer, rasterize, triangle_setup
 from ..shaders import aurora, snow, terrain, water
 from ..texture import Texture2D
-from .masks import copy_where_ids, id_range_mask
+from .masks import copy_where_ids, id_range_mask, stencil_clear
 
 CLEAR = (0.0, 0.0, 0.0, 1.0)
 
@@ -244,11 +244,10 @@ class Renderer:
                                n_mirror, needed)
             else:
                 rvis = self.vis_reflection
-                rvis.clear()
                 # Depth 0 (the near plane) where no water looks: every fragment
                 # there fails the depth test, and the rasterizer's per-tile
                 # early-z skips the tiles that lie wholly outside, as a stencil would.
-                np.copyto(rvis.depth, np.float32(0.0), where=~needed)
+                stencil_clear(rvis, needed)
                 if "terrain" in passes:
                     mgeo = self._terrain(rvis, fi.mirror_view_proj, "mirror")
                     self._shade_terrain(self.reflection, rvis, mgeo, eye_m, needed)
