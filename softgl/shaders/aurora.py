@@ -460,10 +460,31 @@ def _span_composite(out, acc, rdy):
 
 
 @kernel
+def _span_march_two_steps(acc, qz, qx, pa0, pb0, dh, dh2, w, w2, rot):
+    # march steps i and i + 1 for a span: two independent noise chains in one
+    # loop body, so the out-of-order core overlaps their latencies; the
+    # accumulation keeps the order of two single steps (same bits)
+    for k in range(qz.shape[0]):
+        z = qz[k]
+        x = qx[k]
+        rzt = _tri_noise_f(fma(dh, z, pa0), fma(dh, x, pb0), rot)
+        rzt2 = _tri_noise_f(fma(dh2, z, pa0), fma(dh2, x, pb0), rot)
+        acc[4 * k] = fma(rzt2, w2[0], fma(rzt, w[0], acc[4 * k]))
+        acc[4 * k + 1] = fma(rzt2, w2[1], fma(rzt, w[1], acc[4 * k + 1]))
+        acc[4 * k + 2] = fma(rzt2, w2[2], fma(rzt, w[2], acc[4 * k + 2]))
+        acc[4 * k + 3] = fma(rzt2, w2[3], fma(rzt, w[3], acc[4 * k + 3]))
+
+
+@kernel
 def _march(acc, qz, qx, tables):
-    """All STEPS march steps for a span."""
+    """All STEPS march steps for a span, two at a time."""
     step_dh, step_w, rot, pa0, pb0 = tables
-    for i in range(STEPS):
+    for i in range(0, STEPS - 1, 2):
+        w = (step_w[i, 0], step_w[i, 1], step_w[i, 2], step_w[i, 3])
+        w2 = (step_w[i + 1, 0], step_w[i + 1, 1], step_w[i + 1, 2], step_w[i + 1, 3])
+        _span_march_two_steps(acc, qz, qx, pa0, pb0, step_dh[i], step_dh[i + 1], w, w2, rot)
+    if STEPS % 2:
+        i = STEPS - 1
         w = (step_w[i, 0], step_w[i, 1], step_w[i, 2], step_w[i, 3])
         _span_march_step(acc, qz, qx, pa0, pb0, step_dh[i], w, rot)
 

@@ -217,13 +217,15 @@ def test_tri_noise_is_a_clamped_inverse_power(px, py, time):
                     reason="needs the JIT without bounds checks")
 def test_the_march_loop_is_vectorised():
     """The fast kernel's hot loop compiles to packed float32 code, no libm calls."""
-    fn = aurora._span_march_step
+    fn = aurora._span_march_two_steps
     opts = {k: v for k, v in fn.targetoptions.items() if k not in ("cache", "nopython")}
     fresh = numba.njit(**opts)(fn.py_func)      # compiled now, so its assembly exists
     f32, n = np.float32, 64
     q = np.ones(n, f32)
-    fresh(np.zeros(4 * n, f32), q, q, f32(0), f32(0), f32(1), (f32(0.1),) * 4, (f32(0.5),) * 10)
+    w = (f32(0.1),) * 4
+    fresh(np.zeros(4 * n, f32), q, q, f32(0), f32(0), f32(1), f32(2), w, w, (f32(0.5),) * 10)
     asm = fresh.inspect_asm(fresh.signatures[0])
-    # the triangle waves' rounding and the octaves' arithmetic on ymm/zmm
-    assert len(re.findall(r"\bvrndscaleps\s+\$\d+, %[yz]mm|\bvroundps\s+\$\d+, %[yz]mm", asm)) >= 30
+    # the triangle waves' rounding (2 steps x 5 octaves x 6) and the octaves'
+    # arithmetic on ymm/zmm
+    assert len(re.findall(r"\bvrndscaleps\s+\$\d+, %[yz]mm|\bvroundps\s+\$\d+, %[yz]mm", asm)) >= 60
     assert len(re.findall(r"\bv(?:fmadd\d+|fmsub\d+|mul|add|sub)ps\s+%[yz]mm", asm)) >= 60
