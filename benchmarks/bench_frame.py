@@ -32,6 +32,8 @@ import numpy as np
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, ROOT)
 
+import softgl  # noqa: E402  (before anything imports Numba: it picks the SIMD width)
+
 PASSES = ("raster", "reflection", "terrain", "water", "sky", "snow", "frame")
 SIZES = ((640, 360), (1280, 720), (1920, 1080))
 
@@ -211,7 +213,7 @@ def main(argv=None):
     import numba
 
     print(f"# softgl frame benchmark: {platform.processor() or platform.machine()}, "
-          f"{os.cpu_count()} cores, numba {numba.__version__}")
+          f"{os.cpu_count()} cores, numba {numba.__version__}, vectors: {softgl.VECTOR_WIDTH}")
     if a.quick:
         section_passes(a.frames, SIZES[:2])
         return

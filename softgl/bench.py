@@ -110,7 +110,10 @@ def run_bench(size=(1280, 720), frames=5, gl=True, still=False, out=print):
             rows.append((k, f"{a:.1f}", f"{b:.1f}", f"{b / a:.1f}x" if a > 0 else "-"))
         else:
             rows.append((k, f"{a:.1f}", "-", "-"))
+    from . import VECTOR_WIDTH
+
     title = (f"softgl bench: {w}x{h}, {'still' if still else 'moving'} camera, median of {len(times)} "
-             f"frames, {numba.get_num_threads()} threads; reference: {gl_name}")
+             f"frames, {numba.get_num_threads()} threads, vectors: {VECTOR_WIDTH}; "
+             f"reference: {gl_name}")
     out(format_table(rows, ("pass", "softgl ms", "llvmpipe ms", "speed-up"), title))
     return ours, theirs
