@@ -32,6 +32,7 @@ try:
     import softgl  # noqa: F401
 except ImportError:   # run from a checkout without installing
     sys.path.insert(0, str(pathlib.Path(__file__).resolve().parents[1]))
+    import softgl  # noqa: F401  (before Numba: it picks the SIMD width)
 
 from softgl.animate import animate  # noqa: E402
 from softgl.distributed import render_animation  # noqa: E402

@@ -25,6 +25,7 @@ try:
     import softgl  # noqa: F401
 except ImportError:   # run from a checkout without installing
     sys.path.insert(0, str(pathlib.Path(__file__).resolve().parents[1]))
+    import softgl  # noqa: F401  (before Numba: it picks the SIMD width)
 
 from softgl.scenes import ColdPlace  # noqa: E402
 from softgl.scenes.pipeline import Renderer  # noqa: E402

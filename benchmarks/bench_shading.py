@@ -23,6 +23,7 @@ try:
     import softgl  # noqa: F401
 except ImportError:   # run from a checkout without installing
     sys.path.insert(0, str(pathlib.Path(__file__).resolve().parents[1]))
+    import softgl  # noqa: F401  (before Numba: it picks the SIMD width)
 
 from softgl.raster import VisibilityBuffer, rasterize, triangle_setup  # noqa: E402
 from softgl.scenes import ColdPlace  # noqa: E402
