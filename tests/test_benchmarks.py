@@ -14,3 +14,10 @@ def test_bench_shading_runs_and_the_span_kernels_match_their_twins():
     rows = [line for line in out.splitlines() if line.startswith(("terrain", "water"))]
     assert len(rows) == 3
     assert all(line.rstrip().endswith("yes") for line in rows), out
+
+
+def test_bench_still_runs_and_the_kept_layers_give_the_same_bits():
+    out = subprocess.run([sys.executable, str(ROOT / "benchmarks" / "bench_still.py"),
+                          "--size", "96x54", "--frames", "3"],
+                         capture_output=True, text=True, check=True, cwd=ROOT).stdout
+    assert "same bits: yes" in out, out
