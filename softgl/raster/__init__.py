@@ -96,6 +96,7 @@ import numba
 import numpy as np
 
 from .. import config
+from ..buffers import work_array
 from .binning import bin_pieces
 from .setup import (
     MAX_PIECES, STATUS_CLIP, STATUS_ONE, _count_may_clip, _project_vertices, _setup_clipped,
@@ -175,28 +176,10 @@ def _check_geometry(pos_clip, indices):
     return np.ascontiguousarray(pos_clip), np.ascontiguousarray(indices)
 
 
-def work_array(work, name, shape, dtype):
-    """An uninitialised ``shape`` array from the reusable store ``work`` (a dict), or a new one.
-
-    The store keeps one grow-only buffer per name, with half as much again
-    as asked for (the number of clipped pieces varies from frame to frame),
-    so a store stops growing after the first frames; the array returned is
-    a view of it, valid until the next request of that name.
-    """
-    if work is None:
-        return np.empty(shape, dtype)
-    size = int(np.prod(shape))
-    buf = work.get(name)
-    if buf is None or buf.dtype != dtype or buf.shape[0] < size:
-        buf = np.empty(max(size + size // 2, 1), dtype)
-        work[name] = buf
-    return buf[:size].reshape(shape)
-
-
 def _prepare(pos_clip, indices, width, height, cull_back, tile=config.TILE_SIZE, work=None):
     """Setup and binning shared by every drawing path: returns :data:`Pieces`.
 
-    ``work``: a dict of reusable arrays (:func:`work_array`), or None.
+    ``work``: a dict of reusable arrays (:func:`softgl.buffers.work_array`), or None.
     """
     n = pos_clip.shape[0]
     t = indices.shape[0]

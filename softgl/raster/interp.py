@@ -45,6 +45,7 @@ import numpy as np
 from numba import prange
 
 from .._jit import kernel, parallel_kernel
+from ..buffers import out_array
 
 _THIRD = 1.0 / 3.0
 
@@ -115,12 +116,7 @@ def triangle_setup(pos_clip, indices, width, height, out=None):
     from . import _check_geometry
 
     pos_clip, indices = _check_geometry(pos_clip, indices)
-    shape = (indices.shape[0], 9)
-    if out is None:
-        out = np.empty(shape, np.float64)
-    elif not (isinstance(out, np.ndarray) and out.shape == shape and out.dtype == np.float64
-              and out.flags.c_contiguous and out.flags.writeable):
-        raise ValueError(f"triangle_setup: out must be a writeable C-contiguous {shape} float64 array")
+    out = out_array(out, (indices.shape[0], 9), np.float64, "triangle_setup")
     if indices.shape[0]:
         _triangle_setup(pos_clip, indices, 0.5 * float(width), 0.5 * float(height), out)
     return out

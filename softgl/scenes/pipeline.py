@@ -37,6 +37,7 @@ from collections import namedtuple
 
 import numpy as np
 
+from ..buffers import out_array
 from ..framebuffer import Framebuffer
 from ..raster import VisibilityBuffer, rasterize, triangle_setup
 from ..shaders import aurora, snow, terrain, water
@@ -194,11 +195,8 @@ class Renderer:
         fresh frame-sized array every frame); otherwise a new array.
         """
         s = self.scene
-        if out is not None and not (isinstance(out, np.ndarray) and out.dtype == np.float32
-                                    and out.shape == (s.height, s.width, 4)
-                                    and out.flags.c_contiguous and out.flags.writeable):
-            raise ValueError(f"out must be a writeable C-contiguous ({s.height}, {s.width}, 4) "
-                             "float32 array")
+        if out is not None:
+            out = out_array(out, (s.height, s.width, 4), np.float32, "render")
         fi = s.frame_inputs(t)
         passes = s.passes
         aspect = s.width / s.height

@@ -19,6 +19,7 @@ import numpy as np
 from numba import prange
 
 from .._jit import kernel, parallel_kernel
+from ..buffers import out_array
 from ..glsl import clamp, cross3, dot3, length3, mix, normalize3
 from ..glsl import fastmath
 from ..config import SPAN_CHUNK
@@ -151,12 +152,7 @@ def to_clip(world, view_proj, out=None):
 
     ``out``, if given, is an (N, 4) float32 C-contiguous array to write into.
     """
-    shape = (world.shape[0], 4)
-    if out is None:
-        out = np.empty(shape, np.float32)
-    elif not (isinstance(out, np.ndarray) and out.shape == shape and out.dtype == np.float32
-              and out.flags.c_contiguous and out.flags.writeable):
-        raise ValueError(f"to_clip: out must be a writeable C-contiguous {shape} float32 array")
+    out = out_array(out, (world.shape[0], 4), np.float32, "to_clip")
     _to_clip(world, np.ascontiguousarray(view_proj, dtype=np.float32), out)
     return out
 
@@ -235,6 +231,13 @@ def uniform_array(shading: TerrainShading, eye) -> np.ndarray:
     return a
 
 
+@kernel
+def _shading_uniforms(u):
+    # terrain_shade's uniforms from uniform_array's packing
+    return ((u[0], u[1], u[2]), (u[3], u[4], u[5]), (u[6], u[7], u[8]), (u[9], u[10], u[11]),
+            (u[12], u[13], u[14]), (u[15], u[16], u[17]), u[18], u[19])
+
+
 @parallel_kernel
 def _shade_terrain_reference(out, tri_id, id_lo, setup, indices, world, normal, uv, normal_map, u,
                              mask, use_mask):
@@ -243,14 +246,8 @@ def _shade_terrain_reference(out, tri_id, id_lo, setup, indices, world, normal, 
     height = tri_id.shape[0]
     width = tri_id.shape[1]
     n_tri = indices.shape[0]
-    eye = (u[0], u[1], u[2])
-    light_dir = (u[3], u[4], u[5])
-    light_color = (u[6], u[7], u[8])
-    ambient = (u[9], u[10], u[11])
-    albedo = (u[12], u[13], u[14])
-    fog_color = (u[15], u[16], u[17])
-    fog_density = u[18]
-    bump = u[19]
+    eye, light_dir, light_color, ambient, albedo, fog_color, fog_density, bump = \
+        _shading_uniforms(u)
     tiling = u[20]
     for r in prange(height):
         y = height - r - 0.5
@@ -307,14 +304,8 @@ def _terrain_chunk(out, r, cols, n, f, k, texels, tex_dims, u):
         f[_MG + i] = bilinear_blend(texels, 1, a, b, k[_K0 + i], k[_K1 + i], k[_K2 + i], k[_K3 + i])
         f[_MB + i] = bilinear_blend(texels, 2, a, b, k[_K0 + i], k[_K1 + i], k[_K2 + i], k[_K3 + i])
     # SIMD: the shading, colour into PX, PY, PZ
-    eye = (u[0], u[1], u[2])
-    light_dir = (u[3], u[4], u[5])
-    light_color = (u[6], u[7], u[8])
-    ambient = (u[9], u[10], u[11])
-    albedo = (u[12], u[13], u[14])
-    fog_color = (u[15], u[16], u[17])
-    fog_density = u[18]
-    bump = u[19]
+    eye, light_dir, light_color, ambient, albedo, fog_color, fog_density, bump = \
+        _shading_uniforms(u)
     for i in range(n):
         col = terrain_shade((f[_PX + i], f[_PY + i], f[_PZ + i]),
                             (f[_NX + i], f[_NY + i], f[_NZ + i]),
