@@ -42,6 +42,7 @@ from ..framebuffer import Framebuffer
 from ..raster import VisibilityBuffer, rasterize, triangle_setup
 from ..shaders import aurora, snow, terrain, water
 from ..texture import Texture2D
+from . import warm
 from .masks import copy_where_ids, id_range_mask, stencil_clear
 
 CLEAR = (0.0, 0.0, 0.0, 1.0)
@@ -58,6 +59,9 @@ class Renderer:
     """Renders frames of one :class:`~softgl.scenes.ColdPlace`."""
 
     def __init__(self, scene):
+        # With an empty kernel cache, a helper process compiles the late
+        # passes' kernels meanwhile (softgl.scenes.warm).
+        warm.start_helper()
         self.scene = scene
         w, h = scene.width, scene.height
         self.uv, self.terrain_idx = terrain.grid_uv(scene.terrain_resolution)
