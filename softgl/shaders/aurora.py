@@ -52,10 +52,12 @@ remarks: width 8 on every span loop; ``test_the_march_loop_is_vectorised``
 checks the assembly).
 
 Speed (``python benchmarks/bench_aurora.py``, 1280x720, 2 cores, about 2/3
-of the screen sky): the fast kernel takes 60-95 ms with Numba's default
-256-bit vectors and about 43 ms with ``NUMBA_CPU_FEATURES=-prefer-256-bit``
-(512-bit), the reference kernel 1.4-2.2 s and llvmpipe 170-300 ms (the
-spread is other load on the machine).  Compiling the fast kernel takes
+of the screen sky): the fast kernel takes 30 ms with the 512-bit vectors
+softgl picks on AVX-512 CPUs (about 1.5x that with 256-bit ones), the
+reference kernel 1.7 s and llvmpipe 181 ms.  The march loop is
+latency-bound (each pixel's octaves form one long dependent chain), so it
+runs two steps per loop body: two independent chains for the out-of-order
+core.  Compiling the fast kernel takes
 about 5 s once; later processes load it from Numba's cache in about 0.3 s
 (:func:`warm_up` does either ahead of the first frame).
 """
