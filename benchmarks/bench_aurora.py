@@ -14,23 +14,12 @@ sky; the fast kernel marches only the pixels above the horizon.
 
 import argparse
 import os
-import statistics
 import sys
-import time
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
 
+from softgl.bench import median_ms  # noqa: E402
 from softgl.shaders import aurora  # noqa: E402
-
-
-def _median_ms(fn, repeat):
-    fn()                                   # warm-up: compile / cache load
-    times = []
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - t0)
-    return 1e3 * statistics.median(times)
 
 
 def main(argv=None):
@@ -46,9 +35,9 @@ def main(argv=None):
 
     results = {}
     if not args.no_reference:
-        results["reference"] = _median_ms(
-            lambda: aurora.render_sky(width, height, u, kernel="reference"), args.repeat)
-    results["fast"] = _median_ms(lambda: aurora.render_sky(width, height, u), args.repeat)
+        results["reference"] = median_ms(
+            lambda k: aurora.render_sky(width, height, u, kernel="reference"), args.repeat)
+    results["fast"] = median_ms(lambda k: aurora.render_sky(width, height, u), args.repeat)
     try:
         from softgl.reference import GLUnavailable, open_reference
         gl = open_reference()
@@ -56,8 +45,8 @@ def main(argv=None):
         print(f"llvmpipe: skipped ({exc})")
     else:
         src = aurora.glsl()
-        results[f"llvmpipe ({gl.renderer})"] = _median_ms(
-            lambda: gl.render_fullscreen(src, (width, height),
+        results[f"llvmpipe ({gl.renderer})"] = median_ms(
+            lambda k: gl.render_fullscreen(src, (width, height),
                                          uniforms=u.gl_uniforms(width, height)), args.repeat)
         gl.release()
 

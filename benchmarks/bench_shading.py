@@ -13,9 +13,7 @@ whose shading is masked to where the water samples it.
 
 import argparse
 import pathlib
-import statistics
 import sys
-import time
 
 import numpy as np
 
@@ -25,21 +23,12 @@ except ImportError:   # run from a checkout without installing
     sys.path.insert(0, str(pathlib.Path(__file__).resolve().parents[1]))
     import softgl  # noqa: F401  (before Numba: it picks the SIMD width)
 
+from softgl.bench import median_ms  # noqa: E402
 from softgl.raster import VisibilityBuffer, rasterize, triangle_setup  # noqa: E402
 from softgl.scenes import ColdPlace  # noqa: E402
 from softgl.scenes.masks import id_range_mask  # noqa: E402
 from softgl.scenes.pipeline import Renderer  # noqa: E402
 from softgl.shaders import terrain, water  # noqa: E402
-
-
-def median_ms(fn, repeat):
-    fn()
-    times = []
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - t0)
-    return 1e3 * statistics.median(times)
 
 
 def main(argv=None):
@@ -95,7 +84,7 @@ def main(argv=None):
         ms = {}
         for m in ("reference", "fast"):
             out = np.zeros((h, w, 4), np.float32)
-            ms[m] = median_ms(lambda: run(out, m), a.repeat)
+            ms[m] = median_ms(lambda k: run(out, m), a.repeat)
             outs[m] = out
         same = np.array_equal(outs["fast"], outs["reference"])
         print(f"{name:28s} {int(pixels):8d} {ms['reference']:13.1f} {ms['fast']:8.1f} "

@@ -13,7 +13,6 @@ readback), ``ctx.finish()`` included.
 
 import argparse
 import pathlib
-import statistics
 import sys
 import time
 
@@ -25,18 +24,8 @@ except ImportError:   # run from a checkout without installing
     sys.path.insert(0, str(pathlib.Path(__file__).resolve().parents[1]))
     import softgl  # noqa: F401  (before Numba: it picks the SIMD width)
 
+from softgl.bench import median_ms  # noqa: E402
 from softgl.shaders import glsl_source, snow  # noqa: E402
-
-
-def median_ms(fn, repeat, warmup=1):
-    for k in range(warmup):
-        fn(k)
-    times = []
-    for k in range(repeat):
-        t0 = time.perf_counter()
-        fn(k)
-        times.append(time.perf_counter() - t0)
-    return 1e3 * statistics.median(times)
 
 
 def scene_image(width, height):

@@ -30,6 +30,21 @@ def time_renderer(render, times, warmup_t=0.0):
     return {k: statistics.median(r[k] for r in runs) for k in keys}
 
 
+def median_ms(fn, repeat, warmup=1):
+    """Median wall milliseconds of ``fn(k)`` over ``repeat`` calls, after ``warmup`` untimed ones.
+
+    ``k`` counts the calls, so a benchmark can vary its input per call.
+    """
+    for k in range(warmup):
+        fn(k)
+    times = []
+    for k in range(repeat):
+        t0 = time.perf_counter()
+        fn(k)
+        times.append(time.perf_counter() - t0)
+    return 1e3 * statistics.median(times)
+
+
 def time_renderers(renders, times, warmup_t=0.0):
     """Like :func:`time_renderer` for several renderers, interleaved frame by frame.
 

@@ -85,6 +85,7 @@ NOISE_SCALE = 2.5     # sky units -> noise units
 NOISE_SPEED = 0.06    # triNoise2d's time factor
 AURORA_GAIN = 1.8     # brightness of the accumulated curtains
 STEPS = 20            # ray-march steps
+assert STEPS % 2 == 0, "the fast kernel marches two steps per loop body"
 OCTAVES = 5           # noise octaves
 HORIZON_COLOR = (0.050, 0.045, 0.130)
 ZENITH_COLOR = (0.004, 0.008, 0.035)
@@ -431,17 +432,6 @@ def _dirs_q(q, dirs, axis):
 
 
 @kernel
-def _span_march_step(acc, qz, qx, pa0, pb0, dh, w, rot):
-    # one march step for a span: acc[4k + ch] += rzt * w[ch]
-    for k in range(qz.shape[0]):
-        rzt = _tri_noise_f(fma(dh, qz[k], pa0), fma(dh, qx[k], pb0), rot)
-        acc[4 * k] = fma(rzt, w[0], acc[4 * k])
-        acc[4 * k + 1] = fma(rzt, w[1], acc[4 * k + 1])
-        acc[4 * k + 2] = fma(rzt, w[2], acc[4 * k + 2])
-        acc[4 * k + 3] = fma(rzt, w[3], acc[4 * k + 3])
-
-
-@kernel
 def _span_composite(out, acc, rdy):
     # background, fade and aurora over it; out and acc are flat RGBA spans
     for k in range(rdy.shape[0]):
@@ -481,14 +471,10 @@ def _span_march_two_steps(acc, qz, qx, pa0, pb0, dh, dh2, w, w2, rot):
 def _march(acc, qz, qx, tables):
     """All STEPS march steps for a span, two at a time."""
     step_dh, step_w, rot, pa0, pb0 = tables
-    for i in range(0, STEPS - 1, 2):
+    for i in range(0, STEPS, 2):
         w = (step_w[i, 0], step_w[i, 1], step_w[i, 2], step_w[i, 3])
         w2 = (step_w[i + 1, 0], step_w[i + 1, 1], step_w[i + 1, 2], step_w[i + 1, 3])
         _span_march_two_steps(acc, qz, qx, pa0, pb0, step_dh[i], step_dh[i + 1], w, w2, rot)
-    if STEPS % 2:
-        i = STEPS - 1
-        w = (step_w[i, 0], step_w[i, 1], step_w[i, 2], step_w[i, 3])
-        _span_march_step(acc, qz, qx, pa0, pb0, step_dh[i], w, rot)
 
 
 @kernel

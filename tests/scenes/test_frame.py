@@ -106,23 +106,28 @@ def test_render_into_a_reused_frame_buffer_gives_the_same_frames():
 @pytest.mark.parametrize("passes", [None, ("terrain", "water", "reflection", "sky"),
                                     ("terrain", "water", "snow")])
 def test_a_still_camera_reuses_the_terrain_and_renders_the_same_bits(passes):
-    # Frame 1 renders everything, frame 2 (same camera) builds the static
-    # terrain layers, frames 3-4 copy them in; then the camera moves and
-    # comes back.  Every frame must equal a fresh renderer's.
+    # A camera path that stands, moves, stands elsewhere and comes back:
+    # frame 1 of each standing spell renders everything, frame 2 builds the
+    # static terrain layers, later ones copy them in; a move must drop them.
+    # Every frame must equal a fresh renderer's.
     kw = {} if passes is None else {"passes": passes}
-    still = Camera(eye=(0.0, 1.7, 9.0), target=(0.0, 0.5, -4.0))
+    here = Camera(eye=(0.0, 1.7, 9.0), target=(0.0, 0.5, -4.0))
+    there = Camera(eye=(1.0, 2.0, 8.0), target=(0.0, 0.5, -4.0))
+
+    def path(t):
+        if 1.0 <= t < 2.0:
+            return Camera(eye=(t - 1.0, 1.7 + 0.3 * (t - 1.0), 9.0 - (t - 1.0)),
+                          target=(0.0, 0.5, -4.0))
+        return there if 2.0 <= t < 3.0 else here
+
     scene = ColdPlace(width=64, height=36, terrain_resolution=48, water_resolution=12,
-                      camera=still, **kw)
+                      camera=path, **kw)
     r = Renderer(scene)
-    for t in (0.2, 0.9, 1.6, 2.3):
+    kept = []
+    for t in (0.1, 0.4, 0.7, 1.2, 1.5, 2.1, 2.4, 2.7, 3.1, 3.4, 3.7):
         np.testing.assert_array_equal(r.render(t), Renderer(scene).render(t))
-    assert r._static is not None
-    moved = scene.with_camera(Camera(eye=(1.0, 2.0, 8.0), target=(0.0, 0.5, -4.0))) \
-        if hasattr(scene, "with_camera") else None
-    if moved is not None:
-        r2 = Renderer(moved)
-        for t in (0.2, 0.9, 1.6):
-            np.testing.assert_array_equal(r2.render(t), Renderer(moved).render(t))
+        kept.append(r._static is not None)
+    assert kept == [False, True, True, False, False, False, True, True, False, True, True]
 
 
 def test_a_moving_camera_never_uses_static_layers():
