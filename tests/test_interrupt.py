@@ -27,7 +27,10 @@ def _start(folder, *extra):
 def _wait_for_frames(folder, n, proc, timeout=300):
     t0 = time.time()
     while time.time() - t0 < timeout:
-        if folder.exists() and len([f for f in os.listdir(folder) if f.endswith(".png")]) >= n:
+        # Only complete frames count: a frame being written has a hidden temporary
+        # name (".frame_…partial.png") and is removed if the signal lands first.
+        if folder.exists() and len([f for f in os.listdir(folder)
+                                    if f.endswith(".png") and not f.startswith(".")]) >= n:
             return
         if proc.poll() is not None:
             pytest.fail(f"animate ended early: {proc.stderr.read()}")
