@@ -13,30 +13,33 @@ fast-math set of :mod:`softgl.config`.  No other module spells out
 
 The on-disk cache lives in ``NUMBA_CACHE_DIR`` when it is set, else in
 ``__pycache__`` next to each module; it is keyed on the CPU, so a cache
-copied to another machine recompiles.
+copied to another machine recompiles, and on every source file of the
+package (:mod:`softgl._cache`), so an edit anywhere recompiles every kernel.
 """
 
 from numba import njit
 
 from . import config
+from ._cache import keyed
 
 _COMMON = dict(cache=True, nogil=True, error_model="numpy", fastmath=set(config.FASTMATH))
 
 
+def _cached(opts, fn):
+    def decorate(f):
+        return keyed(njit(**opts)(f))
+
+    return decorate if fn is None else decorate(fn)
+
+
 def kernel(fn=None, **overrides):
     """``@kernel`` or ``@kernel(inline="always")``: a cached nopython function."""
-    opts = dict(_COMMON, **overrides)
-    if fn is None:
-        return njit(**opts)
-    return njit(**opts)(fn)
+    return _cached(dict(_COMMON, **overrides), fn)
 
 
 def parallel_kernel(fn=None, **overrides):
     """Like :func:`kernel` with ``parallel=True``: the loop owner of a pass."""
-    opts = dict(_COMMON, parallel=True, **overrides)
-    if fn is None:
-        return njit(**opts)
-    return njit(**opts)(fn)
+    return _cached(dict(_COMMON, parallel=True, **overrides), fn)
 
 
 def exact_kernel(fn=None, **overrides):
@@ -45,10 +48,7 @@ def exact_kernel(fn=None, **overrides):
     For code whose result must be reproducible to the bit against another
     implementation (integer hashes, fixed-point setup, reference twins).
     """
-    opts = dict(_COMMON, fastmath=False, **overrides)
-    if fn is None:
-        return njit(**opts)
-    return njit(**opts)(fn)
+    return _cached(dict(_COMMON, fastmath=False, **overrides), fn)
 
 
 def shader_kernel(fn=None, *, exact=False, **overrides):

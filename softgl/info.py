@@ -75,8 +75,19 @@ def info_lines() -> list[str]:
     files = cached_files()
     size = sum(p.stat().st_size for p in files)
     where = str(root) if root is not None else f"__pycache__ folders under {_package_dir()}"
-    state = "empty (cold)" if not files else f"{len(files)} files, {size / 1e6:.1f} MB (warm)"
+    from ._cache import has_fresh_entries
+    from .shaders import aurora
+
+    if not files:
+        state = "empty (cold)"
+    elif has_fresh_entries(aurora._sky_fast):
+        state = f"{len(files)} files, {size / 1e6:.1f} MB (warm)"
+    else:
+        state = f"{len(files)} files, {size / 1e6:.1f} MB (stale: other sources; recompiles)"
+    from ._cache import package_key
+
     lines.append(f"JIT cache: {where}: {state}")
+    lines.append(f"  keyed on the package's sources: {package_key()}")
     lines.append("  set SOFTGL_CACHE_DIR or NUMBA_CACHE_DIR to move it; 'softgl warmup' fills it")
     try:
         import moderngl  # noqa: F401

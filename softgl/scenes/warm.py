@@ -29,14 +29,13 @@ _started = False
 
 
 def _cache_has_kernels() -> bool:
-    # the sky kernel is the helper's first: if its index exists, the cache
-    # was filled before (a stale entry only means compiling here, as always)
+    # the sky kernel is the helper's first: if its index holds entries from
+    # these sources, the cache was filled before (an entry for another CPU
+    # only means compiling here, as always); a stale index counts as empty
+    from .._cache import has_fresh_entries
     from ..shaders import aurora
 
-    try:
-        return os.path.exists(aurora._sky_fast._cache._cache_file._index_path)
-    except AttributeError:      # another Numba layout: do not guess
-        return True
+    return has_fresh_entries(aurora._sky_fast)
 
 
 def _die_with_parent():   # pragma: no cover - runs in the child

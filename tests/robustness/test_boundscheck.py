@@ -1,8 +1,9 @@
 """When this folder runs under NUMBA_BOUNDSCHECK=1, the kernels really are bounds-checked.
 
-Numba's on-disk cache does not key on the bounds-check setting: kernels
-cached by an ordinary run load unchecked into a NUMBA_BOUNDSCHECK=1 run
-that shares its NUMBA_CACHE_DIR.  This catches that (the main suite calls
+Numba's on-disk cache does not key on the bounds-check setting, so kernels
+cached by an ordinary run would load unchecked into a NUMBA_BOUNDSCHECK=1
+run sharing its NUMBA_CACHE_DIR; softgl's cache stamp includes it
+(softgl/_cache.py).  This catches a regression (the main suite calls
 ``barycentrics`` from Python with the same signature, so a shared cache
 holds an unchecked copy of it).
 """
