@@ -20,7 +20,8 @@ flag that lets a vector lane round differently from a scalar one
 512-bit vectors (``tests/test_vector_width.py`` renders both and compares).
 
 Nothing is changed when ``NUMBA_CPU_FEATURES`` is already set, or when
-Numba was imported before softgl (its configuration is read once).  The
+Numba was imported before softgl (its configuration is read once; on an
+AVX-512 CPU that case warns, since it silently costs speed).  The
 choice is :data:`softgl.VECTOR_WIDTH`; ``softgl info`` shows it.  The
 on-disk kernel cache is keyed on the features, so each width keeps its own
 compiled kernels.
@@ -28,6 +29,7 @@ compiled kernels.
 
 import os
 import sys
+import warnings
 
 
 def choose_vector_width() -> str:
@@ -39,8 +41,6 @@ def choose_vector_width() -> str:
         return "LLVM's default for this CPU (SOFTGL_VECTOR_WIDTH=256)"
     if want not in ("auto", "512"):
         return f"LLVM's default (SOFTGL_VECTOR_WIDTH={want!r} is not auto, 256 or 512)"
-    if "numba" in sys.modules:
-        return "LLVM's default (numba was imported before softgl)"
     try:
         import llvmlite.binding as llvm
 
@@ -49,5 +49,12 @@ def choose_vector_width() -> str:
         return "LLVM's default"
     if not features.get("avx512f", False):
         return "LLVM's default (no AVX-512)"
+    if "numba" in sys.modules:
+        warnings.warn(
+            "numba was imported before softgl, so softgl's kernels use LLVM's default 256-bit "
+            "vectors on this AVX-512 CPU (same pixels, about 1.5x slower on the sky): import "
+            "softgl first, or set SOFTGL_VECTOR_WIDTH=256 to choose that width and silence this",
+            RuntimeWarning, stacklevel=2)
+        return "LLVM's default (numba was imported before softgl)"
     os.environ["NUMBA_CPU_FEATURES"] = features.flatten() + ",-prefer-256-bit"
     return "512-bit (AVX-512F, prefer-256-bit off)"

@@ -52,3 +52,21 @@ def test_frames_are_bit_identical_with_256_and_512_bit_vectors():
                                    check=True).stdout)
     assert len(outs[0]) == 2 * 80 * 45 * 4 * 4
     assert outs[0] == outs[1]
+
+
+def _import_warnings(code, **env):
+    full = {k: v for k, v in os.environ.items() if k not in ("NUMBA_CPU_FEATURES", "SOFTGL_VECTOR_WIDTH")}
+    full.update(env)
+    return subprocess.run([sys.executable, "-W", "always", "-c", code], env=full,
+                          capture_output=True, text=True, check=True).stderr
+
+
+def test_importing_numba_first_warns_where_it_costs_the_wider_vectors():
+    late = _import_warnings("import numba, softgl")
+    if llvm.get_host_cpu_features().get("avx512f", False):
+        assert "numba was imported before softgl" in late
+    else:
+        assert "numba was imported before softgl" not in late
+    assert "numba was imported before softgl" not in _import_warnings("import softgl, numba")
+    assert "numba was imported before softgl" not in _import_warnings(
+        "import numba, softgl", SOFTGL_VECTOR_WIDTH="256")
