@@ -12,6 +12,7 @@ import sys
 from collections import namedtuple
 
 import numpy as np
+import softgl  # noqa: F401  (before Numba: softgl picks the SIMD width)
 from numba import njit
 
 from softgl import Framebuffer, draw, save_image, shade_fullscreen

@@ -11,6 +11,7 @@ kernel from those built-ins and checked against laws it must obey.
 
 import numpy as np
 from hypothesis import given, settings, strategies as st
+import softgl  # noqa: F401  (before Numba: softgl picks the SIMD width)
 from numba import njit
 
 from softgl import glsl, optics
