@@ -15,10 +15,12 @@ and overwrites the entries in place (the data files are numbered per
 index, so the cache does not grow).  Where the cache lives is unchanged
 (``NUMBA_CACHE_DIR``, else ``__pycache__`` next to each module).
 
-The hook sets one attribute of Numba's per-function cache object
-(``Dispatcher._cache._cache_file._source_stamp``, present from Numba 0.49
-to the pinned 0.6x); ``tests/test_cache_key.py`` checks that an edit to a
-callee's file reaches its caller through a warm cache.
+The hook sets one private attribute of Numba's per-function cache object
+(``Dispatcher._cache._cache_file._source_stamp``, checked with Numba 0.68).
+Where a Numba version lays that out differently the hook does nothing, and
+Numba's own stamp applies; ``tests/test_cache_key.py`` then fails, and it
+also checks that an edit to a callee's file reaches its caller through a
+warm cache.
 """
 
 from __future__ import annotations
