@@ -56,7 +56,7 @@ from .._jit import kernel, shader_kernel
 from .interp import barycentrics
 from .tile import (
     DEPTH_ALWAYS, DEPTH_LEQUAL, classify_rect, depth_bounds, depth_passes, piece_depth,
-    row_depth_base, row_span, tile_rect,
+    row_depth_base, row_span, tile_max_depth_bits, tile_rect,
 )
 
 BLEND_NONE = 0
@@ -101,16 +101,17 @@ def _draw_tiles(part, nparts, tile_start, tile_items, edges, bbox, zplane, ids, 
     nv = varyings.shape[1]
     early_z = depth_test and depth_func != DEPTH_ALWAYS
     leq = depth_func == DEPTH_LEQUAL
+    zfar_bits = np.zeros(1, np.int32)
+    zfar_f32 = zfar_bits.view(np.float32)
+    depth_bits = depth.reshape(-1).view(np.int32)
     for k in range(part, ntiles, nparts):
         v = np.empty(nv, np.float32)
         c_lo, c_hi, py_lo, py_hi = tile_rect(k, ntx, tile, width, height)
         # Early-z as in tile.raster_tiles: skip pieces that fail everywhere.
         zfar = 1.0
         if early_z:
-            zfar = 0.0
-            for r in range(height - 1 - py_hi, height - py_lo):
-                for c in range(c_lo, c_hi + 1):
-                    zfar = max(zfar, np.float64(depth[r, c]))
+            zfar_bits[0] = tile_max_depth_bits(depth_bits, c_lo, c_hi, py_lo, py_hi, width, height)
+            zfar = np.float64(zfar_f32[0])
         for j in range(tile_start[k], tile_start[k + 1]):
             p = tile_items[j]
             x0 = max(np.int64(bbox[p, 0]), c_lo)
