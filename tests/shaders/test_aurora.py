@@ -221,9 +221,9 @@ def test_the_march_loop_is_vectorised():
     opts = {k: v for k, v in fn.targetoptions.items() if k not in ("cache", "nopython")}
     fresh = numba.njit(**opts)(fn.py_func)      # compiled now, so its assembly exists
     f32, n = np.float32, 64
-    q = np.ones(n, f32)
     w = (f32(0.1),) * 4
-    fresh(np.zeros(4 * n, f32), q, q, f32(0), f32(0), f32(1), f32(2), w, w, (f32(0.5),) * 10)
+    buf = np.ones(6 * aurora.MARCH_CHUNK, f32)
+    fresh(buf, n, f32(0), f32(0), f32(1), f32(2), w, w, (f32(0.5),) * 10)
     asm = fresh.inspect_asm(fresh.signatures[0])
     # the triangle waves' rounding (2 steps x 5 octaves x 6) and the octaves'
     # arithmetic on ymm/zmm
