@@ -145,12 +145,26 @@ def section_startup():
                  ["case", "time"])
 
 
+# The child's own peak: VmHWM (the high-water mark of its address space).
+# Not getrusage's ru_maxrss: on Linux a new process's ru_maxrss starts from
+# the address space it was forked from, so a child of this benchmark read at
+# least the benchmark's own peak (633 MiB for both sizes once the 1920x1080
+# sections had run; 1171 MiB in a child of a 1.2 GB parent).
+_PEAK_RSS_MIB = ("import re, resource\n"
+                 "def peak_rss_mib():\n"
+                 "    try:\n"
+                 "        with open('/proc/self/status') as f:\n"
+                 "            return int(re.search(r'VmHWM:\\s+(\\d+)', f.read()).group(1)) / 1024\n"
+                 "    except (OSError, AttributeError):\n"
+                 "        return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024\n")
+
+
 def section_memory():
-    print("\n## Peak memory (max RSS of a fresh process)")
-    code = ("import json, resource, softgl; from softgl.scenes import ColdPlace; "
+    print("\n## Peak memory (peak RSS of a fresh process)")
+    code = (_PEAK_RSS_MIB + "import json, softgl; from softgl.scenes import ColdPlace; "
             "from softgl.scenes.pipeline import Renderer; "
             "r = Renderer(ColdPlace(width={w}, height={h})); [r.render(0.5 * i) for i in range(3)]; "
-            "print(json.dumps(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024))")
+            "print(json.dumps(peak_rss_mib()))")
     rows = []
     _child(code.format(w=64, h=36), _env())   # the kernels into the cache: compiling takes memory too
     for w, h in ((1280, 720), (1920, 1080)):
