@@ -54,11 +54,12 @@ checks the assembly).
 Speed (``python benchmarks/bench_aurora.py``, 1280x720, 2 cores, about 2/3
 of the screen sky): the fast kernel takes 30 ms with the 512-bit vectors
 softgl picks on AVX-512 CPUs (about 1.5x that with 256-bit ones), the
-reference kernel 1.7 s and llvmpipe 181 ms.  The march loop is
-latency-bound (each pixel's octaves form one long dependent chain), so it
-runs two steps per loop body: two independent chains for the out-of-order
-core.  Compiling the fast kernel takes
-about 5 s once; later processes load it from Numba's cache in about 0.3 s
+reference kernel 1.7 s and llvmpipe 181 ms.  The march loop runs two
+steps per loop body (two independent noise chains for the out-of-order
+core: 5-8% faster than one); four spilled registers and gained nothing,
+and planar accumulators (no lane shuffles) gained about 3%, so the loop is
+bound by its arithmetic, mostly the triangle waves' roundings.
+Compiling the fast kernel takes about 5 s once; later processes load it from Numba's cache in about 0.3 s
 (:func:`warm_up` does either ahead of the first frame).
 """
 
