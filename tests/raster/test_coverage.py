@@ -212,3 +212,28 @@ def test_early_depth_rejection_keeps_images_exact():
         tid, depth = rasterize_ref(pos, idx, w, h, depth_func=depth_func)
         np.testing.assert_array_equal(vis.tri_id, tid)
         np.testing.assert_array_equal(vis.depth, depth)
+
+
+def test_tile_depth_scan_on_bit_patterns_equals_the_float_maximum():
+    # The early-z bound of a tile is an integer maximum over the depth's
+    # float32 bits: equal to max(0, the float maximum) for every non-NaN
+    # value, -0.0, negatives, subnormals and infinity included.
+    from softgl.raster.tile import tile_max_depth_bits
+
+    rng = np.random.default_rng(5)
+    special = np.array([0.0, -0.0, 1.0, 0.5, -1.0, -np.inf, np.inf, 1e-45, -1e-45, 3e38,
+                        np.nextafter(np.float32(1.0), np.float32(0.0))], np.float32)
+    w, h = 37, 23
+    for trial in range(300):
+        depth = rng.choice(special, (h, w)) if trial % 2 else rng.uniform(-2, 2, (h, w))
+        depth = depth.astype(np.float32)
+        if trial % 3 == 0:
+            depth = np.abs(depth)
+        flat = depth.reshape(-1)
+        c_lo, c_hi = sorted(rng.integers(0, w, 2))
+        py_lo, py_hi = sorted(rng.integers(0, h, 2))
+        bits = tile_max_depth_bits(flat.view(np.int32), c_lo, c_hi, py_lo, py_hi, w, h)
+        got = np.array([bits], np.int32).view(np.float32)[0]
+        rows = slice(h - 1 - py_hi, h - py_lo)          # GL rows py are array rows h - 1 - py
+        want = max(np.float32(0.0), depth[rows, c_lo:c_hi + 1].max())
+        assert got == want and not np.signbit(got), (trial, got, want)
