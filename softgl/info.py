@@ -75,7 +75,7 @@ def info_lines() -> list[str]:
     files = cached_files()
     size = sum(p.stat().st_size for p in files)
     where = str(root) if root is not None else f"__pycache__ folders under {_package_dir()}"
-    from ._cache import has_fresh_entries
+    from ._cache import has_fresh_entries, package_key
     from .shaders import aurora
 
     if not files:
@@ -84,8 +84,6 @@ def info_lines() -> list[str]:
         state = f"{len(files)} files, {size / 1e6:.1f} MB (warm)"
     else:
         state = f"{len(files)} files, {size / 1e6:.1f} MB (stale: other sources; recompiles)"
-    from ._cache import package_key
-
     lines.append(f"JIT cache: {where}: {state}")
     lines.append(f"  keyed on the package's sources: {package_key()}")
     lines.append("  set SOFTGL_CACHE_DIR or NUMBA_CACHE_DIR to move it; 'softgl warmup' fills it")

@@ -59,8 +59,9 @@ steps per loop body (two independent noise chains for the out-of-order
 core: 5-8% faster than one); four spilled registers and gained nothing,
 and planar accumulators (no lane shuffles) gained about 3%, so the loop is
 bound by its arithmetic, mostly the triangle waves' roundings.
-Compiling the fast kernel takes about 5 s once; later processes load it from Numba's cache in about 0.3 s
-(:func:`warm_up` does either ahead of the first frame).
+Compiling the fast kernel takes about 5 s once; later processes load it
+from Numba's cache in about 0.3 s (:func:`warm_up` does either ahead of
+the first frame).
 """
 
 from collections import namedtuple
