@@ -44,7 +44,21 @@ def test_reflect_preserves_length(I, N):
 def test_reflect_is_an_involution(I, N):
     R = tuple(F32(x) for x in glsl.reflect3(I, N))      # kernels box float32 as Python floats
     RR = glsl.reflect3(R, N)
-    np.testing.assert_allclose(_np(RR), _np(I), rtol=0, atol=4e-7 * max(_scale(I), 1e-30))
+    # In exact arithmetic RR - I = -4 (N.I) (1 - |N|^2) N.  Each float32
+    # reflect adds at most about 7 eps |I| (three roundings in N.I, one in
+    # 2 (N.I) N, one in the subtraction; eps = 2^-24), and reflection keeps
+    # lengths, so the first one's error carries through the second: 14 eps
+    # |I| in all; 16 leaves a little room.  (An earlier 4e-7 |I|, about
+    # 6.7 eps, failed on a case with N.I close to -|I|: 4.5e-7 |I|.)
+    n, i = _np(N), _np(I)
+    bound = 4.0 * abs(n @ i) * abs(1.0 - n @ n) * _scale(N) + 16 * 2.0**-24 * _scale(I)
+    np.testing.assert_allclose(_np(RR), i, rtol=0, atol=max(bound, 1e-30))
+
+
+def test_reflect_involution_bound_holds_on_the_case_that_broke_the_old_one():
+    test_reflect_is_an_involution.hypothesis.inner_test(
+        (F32(-124.0), F32(-387.99997), F32(-2.5)),
+        (F32(-0.1904326), F32(-0.9577065), F32(0.21571656)))
 
 
 @given(incidences())
