@@ -18,16 +18,7 @@ PASS_ORDER = ("raster", "reflection", "terrain", "water", "sky", "snow", "frame"
 
 def time_renderer(render, times, warmup_t=0.0):
     """Median seconds per pass of ``render(t, timings)`` over ``times``, after one warm-up."""
-    render(warmup_t, {})
-    runs = []
-    for t in times:
-        d = {}
-        t0 = time.perf_counter()
-        render(t, d)
-        d.setdefault("frame", time.perf_counter() - t0)
-        runs.append(d)
-    keys = [k for k in PASS_ORDER if all(k in r for r in runs)]
-    return {k: statistics.median(r[k] for r in runs) for k in keys}
+    return time_renderers([render], times, warmup_t)[0]
 
 
 def median_ms(fn, repeat, warmup=1):
@@ -46,7 +37,7 @@ def median_ms(fn, repeat, warmup=1):
 
 
 def time_renderers(renders, times, warmup_t=0.0):
-    """Like :func:`time_renderer` for several renderers, interleaved frame by frame.
+    """Median seconds per pass for several renderers, interleaved frame by frame.
 
     Each time ``t`` is rendered by every renderer in turn before the next
     time, so a change in the machine's speed during the run (other load,
