@@ -71,6 +71,7 @@ from numba import prange
 
 from .._jit import kernel, parallel_kernel
 from ..config import MAX_FRAMEBUFFER_SIZE
+from ..glsl import fastmath
 from ..glsl.fastmath import fma
 from ..glsl import (
     abs, clamp, exp2, floor, mix, mix4, normalize3, pow, smoothstep, sin, cos,
@@ -81,17 +82,22 @@ from . import glsl_source
 #: GLSL source of the original (``softgl/shaders/glsl/aurora.frag``).
 GLSL_FILE = "aurora.frag"
 
-# The GLSL's constants; keep them equal to the ones in aurora.frag.
+# The GLSL's constants; keep them equal to the ones in sky.glsl.
 SKY_SCALE = 0.02      # world units -> sky units for the ray origin
-NOISE_SCALE = 2.5     # sky units -> noise units
 NOISE_SPEED = 0.06    # triNoise2d's time factor
-AURORA_GAIN = 1.8     # brightness of the accumulated curtains
 STEPS = 20            # ray-march steps
 assert STEPS % 2 == 0, "the fast kernel marches two steps per loop body"
 OCTAVES = 5           # noise octaves
 HORIZON_COLOR = (0.050, 0.045, 0.130)
 ZENITH_COLOR = (0.004, 0.008, 0.035)
 GLOW_COLOR = (0.10, 0.02, 0.14)   # the violet band above the horizon
+# triNoise2d's constants (those of the "Auroras" shader the paper's listing
+# comes from): the fixed turn between octaves, its per-point turn, scales
+OCTAVE_TURN = (0.95534, 0.29552)  # mat2(c, s, -s, c) with these c, s
+POINT_TURN = 0.06
+NOISE_FREQ = 1.85
+NOISE_POWER = 1.3
+NOISE_SCALE = 29.0
 
 
 def glsl() -> str:
@@ -99,8 +105,38 @@ def glsl() -> str:
     return glsl_source(GLSL_FILE)
 
 
+class AuroraStyle(namedtuple("AuroraStyle", ["gain", "soft", "fade", "gradient", "glow"])):
+    """What softgl adds to the paper's sky; each is a uniform of ``sky.glsl``.
+
+    ``gain`` scales the accumulated curtains (the paper: 1; softgl's look
+    1.8); ``soft`` passes the aurora through ``smoothstep(0, 1.5, .)``
+    before compositing; ``fade`` fades it in over the lowest degrees above
+    the horizon; ``gradient`` lightens the dark blue background towards the
+    horizon; ``glow`` adds a violet band just above it.  :data:`PAPER_STYLE`
+    is the paper's sky (gain 1, everything else off), the default softgl's
+    look.
+    """
+
+    __slots__ = ()
+
+    def __new__(cls, gain=1.8, soft=True, fade=True, gradient=True, glow=True):
+        return super().__new__(cls, gain, soft, fade, gradient, glow)
+
+    def flags(self):
+        """(gain, soft, fade, gradient, glow) as the floats the kernels and GLSL get."""
+        g = float(self.gain)
+        if not np.isfinite(g) or g < 0.0:
+            raise ValueError(f"aurora gain must be finite and >= 0, got {self.gain!r}")
+        return (g,) + tuple(1.0 if bool(v) else 0.0 for v in self[1:])
+
+
+PAPER_STYLE = AuroraStyle(gain=1.0, soft=False, fade=False, gradient=False, glow=False)
+DEFAULT_STYLE = AuroraStyle()
+
+
 class AuroraUniforms(namedtuple("AuroraUniforms", [
-        "time", "ro", "cam_right", "cam_up", "cam_fwd", "tan_half_fov", "aspect"])):
+        "time", "ro", "cam_right", "cam_up", "cam_fwd", "tan_half_fov", "aspect", "style"],
+        defaults=(DEFAULT_STYLE.flags(),))):
     """The aurora's uniforms; the GLSL's ``u_<name>`` (plus ``u_resolution``).
 
     ``ro`` is the camera position in world units (y up); ``cam_right``,
@@ -109,13 +145,14 @@ class AuroraUniforms(namedtuple("AuroraUniforms", [
     ``aspect`` is width / height.  A pixel's view ray is
     ``normalize(fwd + ndc.x * aspect * tan_half_fov * right
     + ndc.y * tan_half_fov * up)`` with ``ndc = gl_FragCoord.xy / resolution
-    * 2 - 1``.
+    * 2 - 1``.  ``style`` is an :class:`AuroraStyle` or its ``flags()``.
     """
 
     __slots__ = ()
 
     @classmethod
-    def look_at(cls, eye, target, fov_y_degrees, aspect, time=0.0, up=(0.0, 1.0, 0.0)):
+    def look_at(cls, eye, target, fov_y_degrees, aspect, time=0.0, up=(0.0, 1.0, 0.0),
+                style=DEFAULT_STYLE):
         """Uniforms for a camera at ``eye`` looking at ``target``."""
         eye = np.asarray(eye, np.float64)
         fwd = np.asarray(target, np.float64) - eye
@@ -124,10 +161,10 @@ class AuroraUniforms(namedtuple("AuroraUniforms", [
         right /= np.linalg.norm(right)
         cam_up = np.cross(right, fwd)
         return cls(time, eye, right, cam_up, fwd, np.tan(np.radians(fov_y_degrees) / 2.0),
-                   aspect).canonical()
+                   aspect, style).canonical()
 
     def canonical(self):
-        """The same uniforms as Python floats and 3-tuples of floats.
+        """The same uniforms as Python floats and tuples of floats.
 
         Kernels are compiled for these types once; other numeric types would
         compile (and cache) another specialisation.
@@ -136,9 +173,13 @@ class AuroraUniforms(namedtuple("AuroraUniforms", [
             x, y, z = (float(c) for c in v)
             return (x, y, z)
 
+        style = self.style.flags() if isinstance(self.style, AuroraStyle) else \
+            tuple(float(v) for v in self.style)
+        if len(style) != 5:
+            raise ValueError("aurora style: expected an AuroraStyle")
         return AuroraUniforms(float(self.time), vec3(self.ro), vec3(self.cam_right),
                               vec3(self.cam_up), vec3(self.cam_fwd),
-                              float(self.tan_half_fov), float(self.aspect))
+                              float(self.tan_half_fov), float(self.aspect), style)
 
     def gl_uniforms(self, width, height):
         """The GLSL uniform dict for a (width, height) target."""
@@ -146,7 +187,14 @@ class AuroraUniforms(namedtuple("AuroraUniforms", [
         return {"u_resolution": (float(width), float(height)), "u_time": u.time,
                 "u_ro": u.ro, "u_cam_right": u.cam_right, "u_cam_up": u.cam_up,
                 "u_cam_fwd": u.cam_fwd, "u_tan_half_fov": u.tan_half_fov,
-                "u_aspect": u.aspect}
+                "u_aspect": u.aspect, **style_gl_uniforms(u.style)}
+
+
+def style_gl_uniforms(style) -> dict:
+    """The ``u_sky_*`` uniforms of sky.glsl for an :class:`AuroraStyle` (or its flags)."""
+    f = style.flags() if isinstance(style, AuroraStyle) else tuple(float(v) for v in style)
+    return {"u_sky_gain": f[0], "u_sky_soft": f[1], "u_sky_fade": f[2],
+            "u_sky_gradient": f[3], "u_sky_glow": f[4]}
 
 
 # =====================================================================
@@ -155,42 +203,45 @@ class AuroraUniforms(namedtuple("AuroraUniforms", [
 
 @kernel
 def tri(x):
-    """Triangle wave of period 1: distance from x to the nearest integer."""
-    return abs(x - floor(x + 0.5))
+    """GLSL ``tri``: ``clamp(abs(fract(x) - 0.5), 0.01, 0.49)``, a clipped triangle wave."""
+    return clamp(abs(x - floor(x) - 0.5), 0.01, 0.49)
 
 
 @kernel
-def rot2_mul(a, v):
-    """GLSL ``rot2(a) * v``: v turned counter-clockwise by the angle a."""
+def rot_mul(v, a):
+    """GLSL ``v * rot(a)`` (a row vector times ``mat2(c, s, -s, c)``)."""
     c = cos(a)
     s = sin(a)
-    return (c * v[0] - s * v[1], s * v[0] + c * v[1])
+    return (c * v[0] + s * v[1], -s * v[0] + c * v[1])
 
 
 @kernel
 def tri_noise_2d(p, spd, time):
     """GLSL ``triNoise2d(p, spd)`` with ``u_time = time``; in [0, 0.55]."""
-    px = p[0] * NOISE_SCALE
-    py = p[1] * NOISE_SCALE
+    z = 1.8
+    z2 = 2.5
     rz = 0.0
-    amp = 1.0
-    bend = 1.0
-    for k in range(OCTAVES):
-        fk = float(k)
-        d = (tri(py * 0.9 + tri(px * 0.6)) - 0.25, tri(px * 0.7 + tri(py * 0.5)) - 0.25)
-        d = rot2_mul(time * spd * (1.0 + 0.35 * fk) + fk, d)
-        px += d[0] * bend
-        py += d[1] * bend
-        rz += amp * tri(px + 0.5 * tri(py * 0.8))
-        # p = OCTAVE_STEP * p, OCTAVE_STEP = mat2(0.8, 0.6, -0.6, 0.8) * 1.7
-        px, py = (0.8 * px - 0.6 * py) * 1.7, (0.6 * px + 0.8 * py) * 1.7
-        amp *= 0.5
-        bend *= 0.7
-    return clamp(1.0 / pow(rz * 16.0, 1.5), 0.0, 0.55)
+    p = rot_mul(p, p[0] * POINT_TURN)
+    bp = p
+    c, s = OCTAVE_TURN
+    for _ in range(OCTAVES):
+        ta = tri(bp[0] * NOISE_FREQ)
+        tb = tri(bp[1] * NOISE_FREQ)
+        dg = rot_mul(((ta + tb) * 0.75, tri(bp[1] * NOISE_FREQ + ta) * 0.75), time * spd)
+        p = (p[0] - dg[0] / z2, p[1] - dg[1] / z2)
+        bp = (bp[0] * 1.3, bp[1] * 1.3)
+        z2 *= 0.45
+        z *= 0.42
+        m = 1.21 + (rz - 1.0) * 0.02
+        p = (p[0] * m, p[1] * m)
+        rz += tri(p[0] + tri(p[1])) * z
+        # p *= -OCTAVE_TURN
+        p = (-(c * p[0] + s * p[1]), -(-s * p[0] + c * p[1]))
+    return clamp(1.0 / pow(rz * NOISE_SCALE, NOISE_POWER), 0.0, 0.55)
 
 
 @kernel
-def aurora(ro, rd, time):
+def aurora(ro, rd, time, gain):
     """GLSL ``aurora(ro, rd)``: the paper's 20-step march; a premultiplied vec4."""
     col = (0.0, 0.0, 0.0, 0.0)
     avg_col = (0.0, 0.0, 0.0, 0.0)
@@ -208,30 +259,31 @@ def aurora(ro, rd, time):
         w = exp2(-i * 0.065 - 2.5) * smoothstep(0.0, 5.0, i)
         col = (col[0] + avg_col[0] * w, col[1] + avg_col[1] * w,
                col[2] + avg_col[2] * w, col[3] + avg_col[3] * w)
-    return (col[0] * AURORA_GAIN, col[1] * AURORA_GAIN,
-            col[2] * AURORA_GAIN, col[3] * AURORA_GAIN)
+    return (col[0] * gain, col[1] * gain, col[2] * gain, col[3] * gain)
 
 
 @kernel
-def background(rd):
-    """GLSL ``background(rd)``: the dark blue gradient with a violet band."""
-    t = smoothstep(-0.05, 0.6, rd[1])
-    band = smoothstep(-0.02, 0.08, rd[1]) * (1.0 - smoothstep(0.08, 0.4, rd[1]))
+def background(rd, style):
+    """GLSL ``background(rd)``: dark blue, with softgl's gradient and violet band."""
+    t = smoothstep(-0.05, 0.6, rd[1]) * style[3]
+    band = smoothstep(-0.02, 0.08, rd[1]) * (1.0 - smoothstep(0.08, 0.4, rd[1])) * style[4]
     return (mix(HORIZON_COLOR[0], ZENITH_COLOR[0], t) + GLOW_COLOR[0] * band,
             mix(HORIZON_COLOR[1], ZENITH_COLOR[1], t) + GLOW_COLOR[1] * band,
             mix(HORIZON_COLOR[2], ZENITH_COLOR[2], t) + GLOW_COLOR[2] * band)
 
 
 @kernel
-def _shade_unit(rd, cam_pos, time):
-    """GLSL ``main()`` after the view ray: the sky colour along a unit rd."""
+def _shade_unit(rd, cam_pos, time, style):
+    """GLSL ``sky_color(eye, rd)`` with alpha 1, for a unit rd."""
     ro = (cam_pos[0] * SKY_SCALE, cam_pos[1] * SKY_SCALE, cam_pos[2] * SKY_SCALE)
-    col = background(rd)
+    col = background(rd, style)
     if rd[1] > 0.0:
-        fade = smoothstep(0.0, 0.1, rd[1])
-        a = aurora(ro, rd, time)
-        aur = (smoothstep(0.0, 1.5, a[0]) * fade, smoothstep(0.0, 1.5, a[1]) * fade,
-               smoothstep(0.0, 1.5, a[2]) * fade, smoothstep(0.0, 1.5, a[3]) * fade)
+        fade = smoothstep(0.0, 0.1, rd[1]) if style[2] > 0.5 else 1.0
+        a = aurora(ro, rd, time, style[0])
+        if style[1] > 0.5:
+            a = (smoothstep(0.0, 1.5, a[0]), smoothstep(0.0, 1.5, a[1]),
+                 smoothstep(0.0, 1.5, a[2]), smoothstep(0.0, 1.5, a[3]))
+        aur = (a[0] * fade, a[1] * fade, a[2] * fade, a[3] * fade)
         col = (col[0] * (1.0 - aur[3]) + aur[0], col[1] * (1.0 - aur[3]) + aur[1],
                col[2] * (1.0 - aur[3]) + aur[2])
     return (col[0], col[1], col[2], 1.0)
@@ -243,10 +295,11 @@ def sky_color(rd, uniforms):
 
     The reference port, callable from Python and from other kernels, e.g.
     to look up the sky along a mirrored ray.  ``uniforms`` is an
-    :class:`AuroraUniforms` (its camera basis is not used, only ``ro`` and
-    ``time``).  Many directions at once are faster with :func:`sky_colors`.
+    :class:`AuroraUniforms` (its camera basis is not used, only ``ro``,
+    ``time`` and ``style``).  Many directions at once are faster with
+    :func:`sky_colors`.
     """
-    return _shade_unit(normalize3(rd), uniforms.ro, uniforms.time)
+    return _shade_unit(normalize3(rd), uniforms.ro, uniforms.time, uniforms.style)
 
 
 @kernel
@@ -264,7 +317,7 @@ def camera_ray(frag_x, frag_y, width, height, f, r, u, tan_half_fov, aspect):
 
 
 @parallel_kernel
-def _sky_reference(out, mask, full, time, cam_pos, f, r, u, tan_half_fov, aspect):
+def _sky_reference(out, mask, full, time, cam_pos, f, r, u, tan_half_fov, aspect, style):
     # (A namedtuple holding tuples cannot be passed into a prange loop, so the
     # uniforms arrive one by one.)
     height, width = out.shape[0], out.shape[1]
@@ -274,7 +327,7 @@ def _sky_reference(out, mask, full, time, cam_pos, f, r, u, tan_half_fov, aspect
             if full or mask[row, col] != 0:
                 rd = camera_ray(col + 0.5, frag_y, float(width), float(height),
                                 f, r, u, tan_half_fov, aspect)
-                rgba = _shade_unit(rd, cam_pos, time)
+                rgba = _shade_unit(rd, cam_pos, time, style)
                 for ch in range(4):
                     out[row, col, ch] = rgba[ch]
 
@@ -283,39 +336,57 @@ def _sky_reference(out, mask, full, time, cam_pos, f, r, u, tan_half_fov, aspect
 # Fast kernel: float32, vectorised over contiguous pixel spans
 # =====================================================================
 #
-# Per-frame tables (see _frame_tables), index i = step, k = octave:
-#   step_dh[i]     (0.8 + i^1.4 * 0.002 - ro.y) * NOISE_SCALE: the noise-space
-#                  distance along q = rd.zx / (rd.y * 2 + 0.4) of step i, so
-#                  p_i = NOISE_SCALE * ro.zx + step_dh[i] * q
+# Per-frame tables (see _frame_tables), index i = step:
+#   step_dh[i]     0.8 + i^1.4 * 0.002 - ro.y: the distance along
+#                  q = rd.zx / (rd.y * 2 + 0.4) of step i, so
+#                  p_i = ro.zx + step_dh[i] * q
 #   step_w[i, ch]  the weight of step i's noise value in channel ch of the
 #                  final colour.  With w_i = exp2(-i * 0.065 - 2.5) *
 #                  smoothstep(0, 5, i), avgCol_i = sum_{j <= i} 0.5^(i-j+1) col2_j
 #                  and col = sum_i w_i avgCol_i = sum_j W_j col2_j with
 #                  W_j = 0.5 * (w_j + W_{j+1}), W_20 = 0 (exact in real
 #                  arithmetic).  col2_j = (c_j * rzt_j, rzt_j), so step_w[j] =
-#                  W_j * (c_j, 1) * AURORA_GAIN / 1.5; the 1 / 1.5 is
-#                  smoothstep(0, 1.5, x)'s scale, leaving clamp(x, 0, 1).
-#   rot[2k:2k+2]   (cos a_k, sin a_k) * bend_k with a_k = time * NOISE_SPEED *
-#                  (1 + 0.35 k) + k, the time-dependent turn of octave k's
-#                  displacement times its strength.
+#                  W_j * (c_j, 1) * gain, divided by 1.5 with the soft
+#                  composite (smoothstep(0, 1.5, x)'s scale, leaving
+#                  clamp(x, 0, 1)).
+#   rot            (cos, sin) of time * NOISE_SPEED, the displacement's turn
+#   flags          the style's soft, fade, gradient and glow switches (0 or 1)
 
 _F0 = np.float32(0.0)
 _F1 = np.float32(1.0)
 _F2 = np.float32(2.0)
 _F3 = np.float32(3.0)
-_F025 = np.float32(0.25)
 _F05 = np.float32(0.5)
-_F06 = np.float32(0.6)
-_F07 = np.float32(0.7)
-_F08 = np.float32(0.8)
-_F09 = np.float32(0.9)
 _F04 = np.float32(0.4)
-# OCTAVE_STEP = mat2(0.8, 0.6, -0.6, 0.8) * 1.7, entries in row-major maths order
-_OCT_A = np.float32(0.8 * 1.7)
-_OCT_B = np.float32(0.6 * 1.7)
-_RZ_SCALE = np.float32(16.0)
+_TRI_LO = np.float32(0.01)
+_TRI_HI = np.float32(0.49)
+_TURN_C = np.float32(OCTAVE_TURN[0])
+_TURN_S = np.float32(OCTAVE_TURN[1])
+_POINT_TURN = np.float32(POINT_TURN)
+_FREQ = np.float32(NOISE_FREQ)
+_F13 = np.float32(1.3)
+_F075 = np.float32(0.75)
+_F121 = np.float32(1.21)
+_F002 = np.float32(0.02)
+_RZ_SCALE = np.float32(NOISE_SCALE)
+_RZ_POWER = np.float32(NOISE_POWER)
 _RZT_MAX = np.float32(0.55)
-_AMP = tuple(np.float32(0.5 ** k) for k in range(OCTAVES))
+
+
+def _octave_constants():
+    # z2 before and z after each octave's update, as GLSL's float32 loop
+    # computes them (z2 *= 0.45, z *= 0.42 from 2.5 and 1.8)
+    f32 = np.float32
+    z, z2, divisor, amp = f32(1.8), f32(2.5), [], []
+    for _ in range(OCTAVES):
+        divisor.append(z2)
+        z2 = f32(z2 * f32(0.45))
+        z = f32(z * f32(0.42))
+        amp.append(z)
+    return tuple(divisor), tuple(amp)
+
+
+_Z2, _AMP = _octave_constants()
 _BG_LO = np.float32(-0.05)                 # background smoothstep(-0.05, 0.6, rd.y)
 _BG_INV = np.float32(1.0 / 0.65)
 _FADE_INV = np.float32(1.0 / 0.1)          # fade smoothstep(0, 0.1, rd.y)
@@ -330,9 +401,10 @@ _GLOW = tuple(np.float32(c) for c in GLOW_COLOR)
 
 @kernel(inline="always")
 def _tri_f(x):
-    # |x - round(x)|; rint rounds halves to even where GLSL's floor(x + 0.5)
-    # rounds them up, which gives the same distance 0.5.
-    return np.abs(x - np.rint(x))
+    # clamp(abs(fract(x) - 0.5), 0.01, 0.49); x - floor(x) is exact in float32
+    d = np.abs(x - np.floor(x) - _F05)
+    d = _TRI_LO if d < _TRI_LO else d
+    return _TRI_HI if d > _TRI_HI else d
 
 
 @kernel(inline="always")
@@ -344,40 +416,42 @@ def _unit_smoothstep(t):
 
 
 @kernel(inline="always")
-def _octave_f(pa, pb, rz, amp, rc, rs):
-    # one triNoise2d octave on p = (pa, pb); rc, rs = (cos, sin) * bend
-    # (multiply-adds fused explicitly: fewer instructions in the hottest
-    # loop of the frame, and the same rounding in every lane and process)
-    d0 = _tri_f(fma(pb, _F09, _tri_f(pa * _F06))) - _F025
-    d1 = _tri_f(fma(pa, _F07, _tri_f(pb * _F05))) - _F025
-    pa = fma(rc, d0, fma(-rs, d1, pa))
-    pb = fma(rs, d0, fma(rc, d1, pb))
-    rz = fma(amp, _tri_f(fma(_F05, _tri_f(pb * _F08), pa)), rz)
-    return pa, pb, rz
-
-
-@kernel(inline="always")
-def _octave_step(pa, pb):
-    return fma(_OCT_A, pa, -_OCT_B * pb), fma(_OCT_B, pa, _OCT_A * pb)
+def _octave_f(pa, pb, ba, bb, rz, z2, amp, rc, rs):
+    # one triNoise2d octave; (rc, rs) = (cos, sin) of the displacement's turn
+    ta = _tri_f(ba * _FREQ)
+    tb = _tri_f(bb * _FREQ)
+    ga = (ta + tb) * _F075
+    gb = _tri_f(bb * _FREQ + ta) * _F075
+    # dg *= rot(a): (c ga + s gb, -s ga + c gb)
+    pa = pa - (rc * ga + rs * gb) / z2
+    pb = pb - (-rs * ga + rc * gb) / z2
+    m = _F121 + (rz - _F1) * _F002
+    pa = pa * m
+    pb = pb * m
+    rz = rz + _tri_f(pa + _tri_f(pb)) * amp
+    # p *= -OCTAVE_TURN
+    na = -(_TURN_C * pa + _TURN_S * pb)
+    nb = -(-_TURN_S * pa + _TURN_C * pb)
+    return na, nb, ba * _F13, bb * _F13, rz
 
 
 @kernel(inline="always")
 def _tri_noise_f(pa, pb, rot):
-    """triNoise2d on a noise-space point (already times NOISE_SCALE), unrolled."""
+    """triNoise2d at p = (pa, pb), its five octaves unrolled (float32)."""
+    a = pa * _POINT_TURN
+    c = fastmath.cos(a)
+    s = fastmath.sin(a)
+    pa, pb = c * pa + s * pb, -s * pa + c * pb
+    ba, bb = pa, pb
     rz = _F0
-    pa, pb, rz = _octave_f(pa, pb, rz, _AMP[0], rot[0], rot[1])
-    pa, pb = _octave_step(pa, pb)
-    pa, pb, rz = _octave_f(pa, pb, rz, _AMP[1], rot[2], rot[3])
-    pa, pb = _octave_step(pa, pb)
-    pa, pb, rz = _octave_f(pa, pb, rz, _AMP[2], rot[4], rot[5])
-    pa, pb = _octave_step(pa, pb)
-    pa, pb, rz = _octave_f(pa, pb, rz, _AMP[3], rot[6], rot[7])
-    pa, pb = _octave_step(pa, pb)
-    pa, pb, rz = _octave_f(pa, pb, rz, _AMP[4], rot[8], rot[9])
-    # clamp(1 / pow(x, 1.5), 0, 0.55) with x = rz * 16 >= 0; pow(x, 1.5) is
-    # x * sqrt(x) exactly, and 1 / 0 = inf clamps to 0.55 as in GLSL.
-    x = rz * _RZ_SCALE
-    v = _F1 / (x * np.sqrt(x))
+    rc, rs = rot
+    pa, pb, ba, bb, rz = _octave_f(pa, pb, ba, bb, rz, _Z2[0], _AMP[0], rc, rs)
+    pa, pb, ba, bb, rz = _octave_f(pa, pb, ba, bb, rz, _Z2[1], _AMP[1], rc, rs)
+    pa, pb, ba, bb, rz = _octave_f(pa, pb, ba, bb, rz, _Z2[2], _AMP[2], rc, rs)
+    pa, pb, ba, bb, rz = _octave_f(pa, pb, ba, bb, rz, _Z2[3], _AMP[3], rc, rs)
+    pa, pb, ba, bb, rz = _octave_f(pa, pb, ba, bb, rz, _Z2[4], _AMP[4], rc, rs)
+    # clamp(1 / pow(rz * 29, 1.3), 0, 0.55); rz >= 0.01 * sum(z) > 0
+    v = _F1 / fastmath.pow(rz * _RZ_SCALE, _RZ_POWER)
     return v if v < _RZT_MAX else _RZT_MAX
 
 
@@ -434,22 +508,37 @@ def _dirs_q(q, dirs, axis):
 
 
 @kernel
-def _span_composite(out, acc, rdy):
-    # background, fade and aurora over it; out and acc are flat RGBA spans
+def _span_composite(out, acc, rdy, flags):
+    # background, fade and aurora over it; out and acc are flat RGBA spans;
+    # flags: the style's soft, fade, gradient and glow switches
+    soft = flags[0] > _F05
+    use_fade = flags[1] > _F05
+    gradient = flags[2]
+    glow = flags[3]
     for k in range(rdy.shape[0]):
         y = rdy[k]
-        t = _unit_smoothstep((y - _BG_LO) * _BG_INV)
+        t = _unit_smoothstep((y - _BG_LO) * _BG_INV) * gradient
         band = _unit_smoothstep((y - _BAND_LO) * _BAND_LO_INV) \
-            * (_F1 - _unit_smoothstep((y - _BAND_HI) * _BAND_HI_INV))
-        fade = _unit_smoothstep(y * _FADE_INV)
-        a = _unit_smoothstep(acc[4 * k + 3]) * fade
+            * (_F1 - _unit_smoothstep((y - _BAND_HI) * _BAND_HI_INV)) * glow
+        up = _F1 if y > _F0 else _F0
+        fade = _unit_smoothstep(y * _FADE_INV) if use_fade else up
+        a0 = acc[4 * k]
+        a1 = acc[4 * k + 1]
+        a2 = acc[4 * k + 2]
+        a3 = acc[4 * k + 3]
+        if soft:
+            a0 = _unit_smoothstep(a0)
+            a1 = _unit_smoothstep(a1)
+            a2 = _unit_smoothstep(a2)
+            a3 = _unit_smoothstep(a3)
+        a = a3 * fade
         keep = _F1 - a
         out[4 * k] = (_HORIZON[0] * (_F1 - t) + _ZENITH[0] * t + _GLOW[0] * band) * keep \
-            + _unit_smoothstep(acc[4 * k]) * fade
+            + a0 * fade
         out[4 * k + 1] = (_HORIZON[1] * (_F1 - t) + _ZENITH[1] * t + _GLOW[1] * band) * keep \
-            + _unit_smoothstep(acc[4 * k + 1]) * fade
+            + a1 * fade
         out[4 * k + 2] = (_HORIZON[2] * (_F1 - t) + _ZENITH[2] * t + _GLOW[2] * band) * keep \
-            + _unit_smoothstep(acc[4 * k + 2]) * fade
+            + a2 * fade
         out[4 * k + 3] = _F1
 
 
@@ -484,7 +573,7 @@ def _span_march_two_steps(buf, m, pa0, pb0, dh, dh2, w, w2, rot):
 @kernel
 def _march(buf, m, tables):
     """All STEPS march steps for the m pixels of a chunk buffer, two at a time."""
-    step_dh, step_w, rot, pa0, pb0 = tables
+    step_dh, step_w, rot, pa0, pb0, flags = tables
     for c in range(2 * _CH, 6 * _CH):
         buf[c] = _F0
     for i in range(0, STEPS, 2):
@@ -536,28 +625,28 @@ def _shade_span(out, ndc_x, base, side, tables, scratch):
         _march(buf, m, tables)
         _unpack_acc(acc[4 * c:4 * e], buf, m)
         c = e
-    _span_composite(out, acc, rdy)
+    _span_composite(out, acc, rdy, tables[5])
 
 
 @kernel
-def _tables_tuple(step_dh, step_w, rot_table, pa0, pb0):
+def _tables_tuple(step_dh, step_w, rot_table, pa0, pb0, flags_table):
     # (built inside each prange iteration: a tuple holding tuples cannot be
     # passed into the loop)
-    rot = (rot_table[0], rot_table[1], rot_table[2], rot_table[3], rot_table[4],
-           rot_table[5], rot_table[6], rot_table[7], rot_table[8], rot_table[9])
-    return (step_dh, step_w, rot, pa0, pb0)
+    rot = (rot_table[0], rot_table[1])
+    flags = (flags_table[0], flags_table[1], flags_table[2], flags_table[3])
+    return (step_dh, step_w, rot, pa0, pb0, flags)
 
 
 @parallel_kernel
 def _sky_fast(out, mask, full, row_stride, ndc_x_table, base_rows, side,
-              step_dh, step_w, rot_table, pa0, pb0):
+              step_dh, step_w, rot_table, pa0, pb0, flags_table):
     height, width = out.shape[0], out.shape[1]
     flat = out.reshape(-1)
     # Rows in a strided order (row_stride is coprime with height) so that
     # each thread's share mixes sky-heavy and ground rows.
     for j in prange(height):
         row = (j * row_stride) % height
-        tables = _tables_tuple(step_dh, step_w, rot_table, pa0, pb0)
+        tables = _tables_tuple(step_dh, step_w, rot_table, pa0, pb0, flags_table)
         scratch = np.empty(5 * width + 6 * _CH, np.float32)
         base = (base_rows[row, 0], base_rows[row, 1], base_rows[row, 2])
         start = row * width
@@ -593,18 +682,18 @@ def _shade_dirs(out, dirs, tables, scratch):
         _march(buf, m, tables)
         _unpack_acc(acc[4 * c:4 * e], buf, m)
         c = e
-    _span_composite(out, acc, rdy)
+    _span_composite(out, acc, rdy, tables[5])
 
 
 _DIRS_CHUNK = 512
 
 
 @parallel_kernel
-def _sky_dirs_fast(out, dirs, step_dh, step_w, rot_table, pa0, pb0):
+def _sky_dirs_fast(out, dirs, step_dh, step_w, rot_table, pa0, pb0, flags_table):
     n = dirs.shape[0] // 3
     chunks = (n + _DIRS_CHUNK - 1) // _DIRS_CHUNK
     for j in prange(chunks):
-        tables = _tables_tuple(step_dh, step_w, rot_table, pa0, pb0)
+        tables = _tables_tuple(step_dh, step_w, rot_table, pa0, pb0, flags_table)
         k0 = j * _DIRS_CHUNK
         k1 = min(k0 + _DIRS_CHUNK, n)
         scratch = np.empty(5 * _DIRS_CHUNK + 6 * _CH, np.float32)
@@ -617,9 +706,10 @@ def _frame_tables(uniforms):
     """The per-frame tables of the fast kernel (see the comment above _F0)."""
     u = uniforms
     f32 = np.float32
+    gain, soft, fade, gradient, glow = u.style
     i = np.arange(STEPS, dtype=np.float64)
     ro = np.asarray(u.ro, np.float64) * SKY_SCALE
-    step_dh = ((0.8 + i ** 1.4 * 0.002) - ro[1]) * NOISE_SCALE
+    step_dh = (0.8 + i ** 1.4 * 0.002) - ro[1]
     t = np.clip(i / 5.0, 0.0, 1.0)
     w = np.exp2(-i * 0.065 - 2.5) * (t * t * (3.0 - 2.0 * t))
     big_w = np.zeros(STEPS + 1)
@@ -629,17 +719,14 @@ def _frame_tables(uniforms):
     step_w = np.empty((STEPS, 4))
     step_w[:, :3] = colour * big_w[:STEPS, None]
     step_w[:, 3] = big_w[:STEPS]
-    step_w *= AURORA_GAIN / 1.5
-    # the octave angles as GLSL evaluates them, in float32
-    k = np.arange(OCTAVES)
-    ang = (f32(u.time) * f32(NOISE_SPEED)) * (1.0 + 0.35 * k).astype(f32) + k.astype(f32)
-    bend = 0.7 ** k
-    rot = np.empty(2 * OCTAVES)
-    rot[0::2] = np.cos(ang.astype(np.float64)) * bend
-    rot[1::2] = np.sin(ang.astype(np.float64)) * bend
-    pa0 = f32(ro[2] * NOISE_SCALE)     # NOISE_SCALE * ro.zx
-    pb0 = f32(ro[0] * NOISE_SCALE)
-    return (step_dh.astype(f32), np.ascontiguousarray(step_w, f32), rot.astype(f32), pa0, pb0)
+    step_w *= gain / (1.5 if soft > 0.5 else 1.0)
+    # the displacement's turn as GLSL evaluates its angle, in float32
+    ang = float(f32(u.time) * f32(NOISE_SPEED))
+    rot = np.array([np.cos(ang), np.sin(ang)], f32)
+    flags = np.array([soft, fade, gradient, glow], f32)
+    pa0 = f32(ro[2])     # ro.zx
+    pb0 = f32(ro[0])
+    return (step_dh.astype(f32), np.ascontiguousarray(step_w, f32), rot, pa0, pb0, flags)
 
 
 def _camera_tables(width, height, uniforms):
@@ -666,7 +753,8 @@ def _check_uniforms(uniforms):
     if not isinstance(uniforms, AuroraUniforms):
         raise TypeError("uniforms must be an AuroraUniforms")
     u = uniforms.canonical()
-    values = (u.time, u.tan_half_fov, u.aspect) + u.ro + u.cam_right + u.cam_up + u.cam_fwd
+    values = (u.time, u.tan_half_fov, u.aspect) + u.ro + u.cam_right + u.cam_up + u.cam_fwd \
+        + u.style
     if not all(np.isfinite(values)):
         raise ValueError("uniforms must be finite")
     return u
@@ -692,12 +780,10 @@ def shade_sky(out, mask, uniforms, *, kernel="fast"):
         mask8 = np.ascontiguousarray(mask).view(np.uint8)
     if kernel == "reference":
         _sky_reference(out, mask8, full, u.time, u.ro, u.cam_fwd, u.cam_right, u.cam_up,
-                       u.tan_half_fov, u.aspect)
+                       u.tan_half_fov, u.aspect, u.style)
     elif kernel == "fast":
-        step_dh, step_w, rot, pa0, pb0 = _frame_tables(u)
         ndc_x, base_rows, side = _camera_tables(w, h, u)
-        _sky_fast(out, mask8, full, row_stride(h), ndc_x, base_rows, side,
-                  step_dh, step_w, rot, pa0, pb0)
+        _sky_fast(out, mask8, full, row_stride(h), ndc_x, base_rows, side, *_frame_tables(u))
     else:
         raise ValueError(f"kernel must be 'fast' or 'reference', got {kernel!r}")
     return out
@@ -721,8 +807,7 @@ def sky_colors(dirs, uniforms):
         raise ValueError("dirs must have shape (..., 3)")
     out = np.empty(d.shape[:-1] + (4,), np.float32)
     if d.size:
-        step_dh, step_w, rot, pa0, pb0 = _frame_tables(u)
-        _sky_dirs_fast(out.reshape(-1), d.reshape(-1), step_dh, step_w, rot, pa0, pb0)
+        _sky_dirs_fast(out.reshape(-1), d.reshape(-1), *_frame_tables(u))
     return out
 
 

@@ -153,7 +153,7 @@ def test_below_the_horizon_is_the_background_only(rng):
         d[1] = -abs(d[1])
         rd = tuple(d / np.linalg.norm(d))
         rgba = aurora.sky_color(rd, u)
-        assert rgba == aurora.background(rd) + (1.0,)
+        assert rgba == aurora.background(rd, u.style) + (1.0,)
 
 
 def test_validation():
@@ -173,9 +173,12 @@ def test_validation():
 
 
 # ------------------------------------------------------------ algebra and parts
-def test_folded_step_weights_equal_the_avgcol_recurrence(rng):
-    """Sum_j rzt_j * step_w[j] is the paper's avgCol loop times GAIN / 1.5."""
-    step_w = aurora._frame_tables(uniforms("horizon", 0.0))[1].astype(np.float64)
+@pytest.mark.parametrize("style", [aurora.DEFAULT_STYLE, aurora.PAPER_STYLE])
+def test_folded_step_weights_equal_the_avgcol_recurrence(rng, style):
+    """Sum_j rzt_j * step_w[j] is the paper's avgCol loop times the gain (/ 1.5 if soft)."""
+    u = uniforms("horizon", 0.0)._replace(style=style.flags())
+    step_w = aurora._frame_tables(u)[1].astype(np.float64)
+    scale = style.gain / (1.5 if style.soft else 1.0)
     for _ in range(5):
         rzt = rng.uniform(0.0, 0.55, aurora.STEPS)
         col, avg = np.zeros(4), np.zeros(4)
@@ -185,23 +188,27 @@ def test_folded_step_weights_equal_the_avgcol_recurrence(rng):
             avg = avg * 0.5 + col2 * 0.5
             t = min(max(i / 5.0, 0.0), 1.0)
             col += avg * np.exp2(-i * 0.065 - 2.5) * t * t * (3.0 - 2.0 * t)
-        np.testing.assert_allclose(rzt @ step_w, col * aurora.AURORA_GAIN / 1.5, rtol=1e-6)
+        np.testing.assert_allclose(rzt @ step_w, col * scale, rtol=1e-6)
 
 
 def test_python_constants_match_the_glsl():
     src = aurora.glsl()
-    for name in ("SKY_SCALE", "NOISE_SCALE", "NOISE_SPEED", "AURORA_GAIN"):
+    for name in ("SKY_SCALE", "NOISE_SPEED"):
         m = re.search(rf"const float {name} = ([0-9.]+);", src)
         assert m and float(m.group(1)) == getattr(aurora, name), name
+    c, s = aurora.OCTAVE_TURN
+    assert "mat2(%.5f, %.5f, -%.5f, %.5f)" % (c, s, s, c) in src
+    assert f"rot(p.x * {aurora.POINT_TURN})" in src and f"bp * {aurora.NOISE_FREQ}" in src
+    assert f"pow(rz * {aurora.NOISE_SCALE}, {aurora.NOISE_POWER})" in src
     assert "vec3 horizon = vec3(%.3f, %.3f, %.3f);" % aurora.HORIZON_COLOR in src
     assert "vec3 zenith = vec3(%.3f, %.3f, %.3f);" % aurora.ZENITH_COLOR in src
-    assert "vec3(%.2f, %.2f, %.2f) * band" % aurora.GLOW_COLOR in src
+    assert "vec3(%.2f, %.2f, %.2f) * (band" % aurora.GLOW_COLOR in src
 
 
 @given(st.floats(-1e4, 1e4))
 def test_tri_is_a_unit_period_triangle_wave(x):
     v = aurora.tri(x)
-    assert 0.0 <= v <= 0.5
+    assert 0.01 <= v <= 0.49
     assert abs(aurora.tri(x + 1.0) - v) < 1e-9
     assert abs(aurora.tri(-x) - v) < 1e-9
 
@@ -223,9 +230,36 @@ def test_the_march_loop_is_vectorised():
     f32, n = np.float32, 64
     w = (f32(0.1),) * 4
     buf = np.ones(6 * aurora.MARCH_CHUNK, f32)
-    fresh(buf, n, f32(0), f32(0), f32(1), f32(2), w, w, (f32(0.5),) * 10)
+    fresh(buf, n, f32(0), f32(0), f32(1), f32(2), w, w, (f32(0.5),) * 2)
     asm = fresh.inspect_asm(fresh.signatures[0])
-    # the triangle waves' rounding (2 steps x 5 octaves x 6) and the octaves'
+    # the triangle waves' floors (2 steps x 5 octaves x 4) and the octaves'
     # arithmetic on ymm/zmm
-    assert len(re.findall(r"\bvrndscaleps\s+\$\d+, %[yz]mm|\bvroundps\s+\$\d+, %[yz]mm", asm)) >= 60
+    assert len(re.findall(r"\bvrndscaleps\s+\$\d+, %[yz]mm|\bvroundps\s+\$\d+, %[yz]mm", asm)) >= 40
     assert len(re.findall(r"\bv(?:fmadd\d+|fmsub\d+|mul|add|sub)ps\s+%[yz]mm", asm)) >= 60
+
+
+# ------------------------------------------------------------ styles
+@pytest.mark.gl
+@pytest.mark.parametrize("camera, time", [("horizon", 3.0), ("rolled", 50.0)])
+@pytest.mark.parametrize("style", [aurora.PAPER_STYLE,
+                                   aurora.AuroraStyle(gain=1.3, soft=True, fade=False,
+                                                      gradient=False, glow=True)])
+def test_styles_match_glsl_on_llvmpipe(gl, camera, time, style):
+    u = uniforms(camera, time)._replace(style=style.flags())
+    expected = gl.render_fullscreen(aurora.glsl(), (W, H), uniforms=u.gl_uniforms(W, H))
+    for kernel in ("fast", "reference"):
+        got = aurora.render_sky(W, H, u, kernel=kernel)
+        mae, max_err, psnr = image_report(f"aurora {style} {camera} {kernel}", got, expected)
+        assert mae <= 2e-6 and max_err <= 2e-4 and psnr >= 80.0
+    assert expected[..., 1].max() > 0.2
+
+
+def test_paper_style_is_the_bare_march_over_one_dark_blue():
+    u = uniforms("horizon", 3.0)._replace(style=aurora.PAPER_STYLE.flags())
+    for rd in [(0.0, -0.5, -0.8), (0.3, -0.01, -0.9)]:
+        rd = tuple(np.array(rd) / np.linalg.norm(rd))
+        assert aurora.sky_color(rd, u)[:3] == pytest.approx(aurora.HORIZON_COLOR, abs=1e-7)
+    rd = tuple(np.array([0.1, 0.3, -0.9]) / np.linalg.norm([0.1, 0.3, -0.9]))
+    a = aurora.aurora(tuple(np.array(u.ro) * aurora.SKY_SCALE), rd, u.time, 1.0)
+    expect = np.array(aurora.HORIZON_COLOR) * (1.0 - a[3]) + np.array(a[:3])
+    np.testing.assert_allclose(aurora.sky_color(rd, u)[:3], expect, atol=1e-7)
