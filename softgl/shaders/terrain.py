@@ -4,9 +4,11 @@ Vertex stage: each grid vertex takes the mean of the (2r+1)^2 height-map
 texels around its own (smoothing the rugged map, as the paper does) and
 the geometric normal from central differences of those means.
 
-Fragment stage: the tangent-space normal map perturbs the geometric
-normal; lighting is ``clamp(dot(normal, light), 0, 1)`` with ambient and
-light colours, then distance fog.
+Fragment stage: the tangent-space normal map gives the normal (``bump``
+below 1 mixes it towards the geometric normal, softgl's option); lighting
+is the paper's ``clamp(dot(normal, light), 0, 1)`` with ``light`` the unit
+vector from the fragment to the light's position, with ambient and light
+colours, then distance fog (softgl's; ``fog_density=0`` turns it off).
 
 Both stages compute in float32 like GLSL ``highp``.
 """
@@ -46,8 +48,8 @@ class TerrainShading(NamedTuple):
     """Uniforms of the fragment stage: a cold night lit by the aurora."""
 
     normal_tiling: float = 5.0
-    bump: float = 0.6
-    light_dir: tuple = (-0.4, 0.55, 0.75)        # towards the light (normalised on use)
+    bump: float = 1.0                            # 1: the normal map's normal (the paper)
+    light_position: tuple = (-9.0, 12.0, 16.0)   # world position of the light (the paper's "light")
     light_color: tuple = (0.75, 0.90, 0.88)      # pale green-teal aurora glow
     ambient: tuple = (0.16, 0.20, 0.33)          # blue night sky
     albedo: tuple = (0.92, 0.95, 1.0)            # snow
@@ -164,7 +166,7 @@ def terrain_vertex(uv, height, view_proj, params: TerrainParams = TerrainParams(
 
 
 @kernel(inline="always")   # inlined into the span kernel's SIMD loop
-def terrain_shade(world, n_geom_in, n_map_rgb, eye, sh_light_dir, sh_light_color, sh_ambient,
+def terrain_shade(world, n_geom_in, n_map_rgb, eye, sh_light_pos, sh_light_color, sh_ambient,
                   sh_albedo, sh_fog_color, fog_density, bump):
     """The fragment stage after the normal-map lookup, as in terrain.frag (float32 tuples)."""
     n_geom = normalize3(n_geom_in)
@@ -176,7 +178,9 @@ def terrain_shade(world, n_geom_in, n_map_rgb, eye, sh_light_dir, sh_light_color
     n = normalize3((t[0] * mx + b[0] * my + n_geom[0] * mz,
                     t[1] * mx + b[1] * my + n_geom[1] * mz,
                     t[2] * mx + b[2] * my + n_geom[2] * mz))
-    diffuse = clamp(dot3(n, sh_light_dir), F32(0.0), _ONE)
+    light = normalize3((sh_light_pos[0] - world[0], sh_light_pos[1] - world[1],
+                        sh_light_pos[2] - world[2]))
+    diffuse = clamp(dot3(n, light), F32(0.0), _ONE)
     dist = length3((world[0] - eye[0], world[1] - eye[1], world[2] - eye[2]))
     fog = _ONE - fastmath.exp(-fog_density * dist)
     r = sh_albedo[0] * (sh_ambient[0] + sh_light_color[0] * diffuse)
@@ -204,7 +208,7 @@ def gl_uniforms(params: TerrainParams, shading: TerrainShading, view_proj, eye) 
         "u_height_offset": float(params.height_offset),
         "u_normal_tiling": float(shading.normal_tiling),
         "u_bump": float(shading.bump),
-        "u_light_dir": tuple(float(x) for x in unit(shading.light_dir)),
+        "u_light_pos": tuple(float(x) for x in shading.light_position),
         "u_light_color": tuple(float(x) for x in shading.light_color),
         "u_ambient": tuple(float(x) for x in shading.ambient),
         "u_albedo": tuple(float(x) for x in shading.albedo),
@@ -219,10 +223,10 @@ def gl_uniforms(params: TerrainParams, shading: TerrainShading, view_proj, eye) 
 def uniform_array(shading: TerrainShading, eye) -> np.ndarray:
     """The fragment stage's uniforms packed for the kernel, (21,) float32.
 
-    eye (3), light_dir (3, normalised), light_color (3), ambient (3),
+    eye (3), light_position (3), light_color (3), ambient (3),
     albedo (3), fog_color (3), fog_density, bump, normal_tiling.
     """
-    vals = [*eye, *unit(shading.light_dir), *shading.light_color, *shading.ambient,
+    vals = [*eye, *shading.light_position, *shading.light_color, *shading.ambient,
             *shading.albedo, *shading.fog_color, shading.fog_density, shading.bump,
             shading.normal_tiling]
     a = np.asarray(vals, dtype=np.float32)
@@ -246,7 +250,7 @@ def _shade_terrain_reference(out, tri_id, id_lo, setup, indices, world, normal, 
     height = tri_id.shape[0]
     width = tri_id.shape[1]
     n_tri = indices.shape[0]
-    eye, light_dir, light_color, ambient, albedo, fog_color, fog_density, bump = \
+    eye, light_pos, light_color, ambient, albedo, fog_color, fog_density, bump = \
         _shading_uniforms(u)
     tiling = u[20]
     for r in prange(height):
@@ -262,7 +266,7 @@ def _shade_terrain_reference(out, tri_id, id_lo, setup, indices, world, normal, 
             tu = f0 * uv[i0, 0] + f1 * uv[i1, 0] + f2 * uv[i2, 0]
             tv = f0 * uv[i0, 1] + f1 * uv[i1, 1] + f2 * uv[i2, 1]
             nm = texture(normal_map, tu * tiling, tv * tiling)
-            col = terrain_shade(p, n, (nm[0], nm[1], nm[2]), eye, light_dir, light_color,
+            col = terrain_shade(p, n, (nm[0], nm[1], nm[2]), eye, light_pos, light_color,
                                 ambient, albedo, fog_color, fog_density, bump)
             out[r, c, 0] = col[0]
             out[r, c, 1] = col[1]
@@ -304,12 +308,12 @@ def _terrain_chunk(out, r, cols, n, f, k, texels, tex_dims, u):
         f[_MG + i] = bilinear_blend(texels, 1, a, b, k[_K0 + i], k[_K1 + i], k[_K2 + i], k[_K3 + i])
         f[_MB + i] = bilinear_blend(texels, 2, a, b, k[_K0 + i], k[_K1 + i], k[_K2 + i], k[_K3 + i])
     # SIMD: the shading, colour into PX, PY, PZ
-    eye, light_dir, light_color, ambient, albedo, fog_color, fog_density, bump = \
+    eye, light_pos, light_color, ambient, albedo, fog_color, fog_density, bump = \
         _shading_uniforms(u)
     for i in range(n):
         col = terrain_shade((f[_PX + i], f[_PY + i], f[_PZ + i]),
                             (f[_NX + i], f[_NY + i], f[_NZ + i]),
-                            (f[_MR + i], f[_MG + i], f[_MB + i]), eye, light_dir, light_color,
+                            (f[_MR + i], f[_MG + i], f[_MB + i]), eye, light_pos, light_color,
                             ambient, albedo, fog_color, fog_density, bump)
         f[_PX + i] = col[0]
         f[_PY + i] = col[1]

@@ -54,8 +54,9 @@ def test_vertex_normal_tilts_away_from_the_uphill_side():
 
 
 def test_fully_lit_flat_terrain_matches_the_analytic_colour():
-    # A flat map, no bump and no fog: colour = albedo * (ambient + light * dot(n, l)).
-    sh = terrain.TerrainShading(bump=0.0, fog_density=0.0, light_dir=(0.0, 1.0, 0.0))
+    # A flat map, no bump and no fog, the light far overhead: colour =
+    # albedo * (ambient + light * dot(n, l)) with dot(n, l) = 1.
+    sh = terrain.TerrainShading(bump=0.0, fog_density=0.0, light_position=(0.0, 1e5, 0.0))
     cam = Camera(eye=(0.0, 6.0, 0.1), target=(0.0, 0.0, 0.0))
     w, h = 32, 24
     params = terrain.TerrainParams(size=40.0, height_scale=1.0, height_offset=0.0)
@@ -71,6 +72,21 @@ def test_fully_lit_flat_terrain_matches_the_analytic_colour():
                           uv, nm, sh, cam.eye)
     expect = np.array(sh.albedo) * (np.array(sh.ambient) + np.array(sh.light_color))
     np.testing.assert_allclose(out[..., :3], np.broadcast_to(expect, (h, w, 3)), atol=2e-6)
+    # A light at a position: dot(n, normalize(light - p)) = (ly - y) / |light - p|
+    # on the flat ground, brightest right under the light.
+    sh = sh._replace(light_position=(3.0, 2.25, -2.0))
+    terrain.shade_terrain(out, vis.tri_id, 0, triangle_setup(pos, idx, w, h), idx, world, normal,
+                          uv, nm, sh, cam.eye)
+    inv = np.linalg.inv(cam.view_projection(w / h))
+    for r, c in [(0, 0), (5, 20), (12, 16), (23, 31)]:
+        ndc = np.array([(c + 0.5) / w * 2 - 1, (h - r - 0.5) / h * 2 - 1])
+        near, far = (inv @ np.array([*ndc, z, 1.0]) for z in (-1.0, 1.0))
+        near, far = near[:3] / near[3], far[:3] / far[3]
+        p = near + (far - near) * (0.25 - near[1]) / (far[1] - near[1])   # on y = 0.25
+        d = np.array(sh.light_position) - p
+        lit = max(0.0, d[1] / np.linalg.norm(d))
+        expect = np.array(sh.albedo) * (np.array(sh.ambient) + np.array(sh.light_color) * lit)
+        np.testing.assert_allclose(out[r, c, :3], expect, atol=2e-4)
 
 
 @pytest.mark.gl

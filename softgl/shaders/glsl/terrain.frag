@@ -1,7 +1,9 @@
 #version 330
 // Terrain fragment stage (paper section 3): normal-map bump mapping and
-// clamp(dot(normal, light), 0, 1) lighting, tinted for a cold night under
-// auroras, with optional distance fog.
+// the paper's clamp(dot(normal, light), 0, 1) lighting, "light" the unit
+// vector towards the light's position; ambient and light colours for a cold
+// night under auroras (the paper leaves them to "experiments"), and
+// softgl's distance fog (u_fog_density = 0 turns it off).
 
 in vec3 v_world;
 in vec2 v_uv;
@@ -9,8 +11,8 @@ in vec3 v_normal;
 
 uniform sampler2D u_normal_map;  // tangent-space normals encoded n * 0.5 + 0.5, repeat wrap
 uniform float u_normal_tiling;   // normal-map repeats across the terrain
-uniform float u_bump;            // 0 = geometric normal only, 1 = full normal map
-uniform vec3 u_light_dir;        // unit vector towards the light
+uniform float u_bump;            // 1 = the normal map's normal (the paper), 0 = geometric only
+uniform vec3 u_light_pos;        // world position of the light
 uniform vec3 u_light_color;
 uniform vec3 u_ambient;
 uniform vec3 u_albedo;           // snow
@@ -31,7 +33,8 @@ void main() {
     n_map = mix(vec3(0.0, 0.0, 1.0), n_map, u_bump);
     vec3 n = normalize(t * n_map.x + b * n_map.y + n_geom * n_map.z);
 
-    float diffuse = clamp(dot(n, u_light_dir), 0.0, 1.0);
+    vec3 light = normalize(u_light_pos - v_world);
+    float diffuse = clamp(dot(n, light), 0.0, 1.0);
     vec3 color = u_albedo * (u_ambient + u_light_color * diffuse);
 
     float dist = length(v_world - u_eye);
