@@ -34,7 +34,7 @@ sys.path.insert(0, ROOT)
 
 import softgl  # noqa: E402  (before anything imports Numba: it picks the SIMD width)
 
-PASSES = ("raster", "reflection", "terrain", "water", "sky", "snow", "frame")
+PASSES = ("raster", "reflection", "refraction", "terrain", "water", "sky", "snow", "frame")
 SIZES = ((640, 360), (1280, 720), (1920, 1080))
 
 

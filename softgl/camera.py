@@ -33,7 +33,10 @@ class Camera:
     ``fov_y`` is the vertical field of view in degrees.  ``mirror_y`` is
     set on a camera made by :meth:`mirrored`: its view matrix includes the
     reflection about the plane ``y = mirror_y`` (an improper transform, so
-    it also flips the winding of every triangle it sees).
+    it also flips the winding of every triangle it sees).  ``clip_y`` and
+    ``clip_above`` (set by :meth:`mirrored` and :meth:`clipped`) give it an
+    oblique near plane in the plane ``y = clip_y`` that keeps only what lies
+    above it (or below it, ``clip_above=False``).
     """
 
     eye: tuple = (0.0, 1.0, 6.0)
@@ -43,6 +46,8 @@ class Camera:
     near: float = 0.05
     far: float = 200.0
     mirror_y: float | None = None
+    clip_y: float | None = None
+    clip_above: bool = True
 
     def __post_init__(self):
         eye, target, up = _vec3(self.eye, "eye"), _vec3(self.target, "target"), _vec3(self.up, "up")
@@ -94,23 +99,38 @@ class Camera:
     def projection(self, aspect: float) -> np.ndarray:
         """GL perspective projection (4, 4) for ``aspect = width / height``.
 
-        A mirrored camera gets an oblique near plane (Lengyel) that lies in
-        the mirror plane, so clipping removes everything below the mirror:
-        the reflection shows only what is above the water.
+        A camera with ``clip_y`` gets an oblique near plane (Lengyel) in the
+        plane ``y = clip_y``, so clipping removes everything on the other
+        side: a mirrored camera shows only what lies on the eye's side of
+        the water, a refraction camera only what lies beyond it.  (With the
+        eye on the plane itself there is no such near plane, and the
+        ordinary one is kept.)
         """
         p = perspective(self.fov_y, aspect, self.near, self.far)
-        if self.mirror_y is not None:
-            p = oblique_near_plane(p, self.view(), np.array([0.0, 1.0, 0.0, -self.mirror_y]))
+        if self.clip_y is not None:
+            eye_y = self.world_basis()[0][1]
+            if abs(eye_y - self.clip_y) > 1e-6 * max(1.0, abs(self.clip_y)):
+                s = 1.0 if self.clip_above else -1.0
+                p = oblique_near_plane(p, self.view(), np.array([0.0, s, 0.0, -s * self.clip_y]))
         return p
 
     def view_projection(self, aspect: float) -> np.ndarray:
         return self.projection(aspect) @ self.view()
 
     def mirrored(self, plane_y: float) -> "Camera":
-        """The camera reflected in the horizontal plane ``y = plane_y``."""
+        """The camera reflected in the horizontal plane ``y = plane_y``.
+
+        Its near plane lies in the mirror and keeps the side the original
+        eye is on: what the mirror shows.
+        """
         if self.mirror_y is not None:
             raise ValueError("camera is already mirrored")
-        return replace(self, mirror_y=float(plane_y))
+        above = float(self.eye[1]) >= float(plane_y)
+        return replace(self, mirror_y=float(plane_y), clip_y=float(plane_y), clip_above=above)
+
+    def clipped(self, plane_y: float, keep_above: bool) -> "Camera":
+        """This camera with an oblique near plane in ``y = plane_y`` keeping one side of it."""
+        return replace(self, clip_y=float(plane_y), clip_above=bool(keep_above))
 
 
 def mirror_matrix(plane_y: float) -> np.ndarray:

@@ -3,10 +3,13 @@
 The same passes as softgl's pipeline, each drawn by its GLSL original with
 the uniforms built from the same :class:`~softgl.scenes.cold_place.FrameInputs`:
 
-1. reflection FBO: terrain with the mirrored camera, then the aurora sky
-   where the depth is still at the far plane;
-2. main FBO: terrain, water (sampling the reflection FBO's colour), sky;
-3. snow: a full-screen pass over the main FBO's colour texture.
+1. reflection FBO: terrain with the mirrored camera, cleared to (0, 0, 0, 0)
+   so alpha is the terrain's coverage;
+2. refraction FBO: terrain with the camera's near plane in the water,
+   keeping the far side (the lake bed), cleared the same way;
+3. main FBO: terrain, water (reading both FBOs' colours, and the aurora
+   along the rays that miss the terrain), sky;
+4. snow: a full-screen pass over the main FBO's colour texture.
 
 The sky is a full-screen triangle at the far plane drawn last with
 ``depth_func <=`` and depth writes off, so llvmpipe shades it only where
@@ -82,7 +85,7 @@ class GLColdPlace:
         w, h = self.size
         self._targets = []
         self._fbo = {}
-        for name in ("reflection", "main"):
+        for name in ("reflection", "refraction", "main"):
             color = ctx.texture((w, h), 4, dtype="f4")
             color.filter = (ctx.LINEAR, ctx.LINEAR)
             color.repeat_x = color.repeat_y = False
@@ -122,7 +125,7 @@ class GLColdPlace:
         ctx = self.ctx
         prog = self._progs["sky"]
         u = aurora.AuroraUniforms(t, cam_eye, right, up, fwd, cam.tan_half_fov,
-                                  self.size[0] / self.size[1])
+                                  self.size[0] / self.size[1], self.scene.sky)
         self._set(prog, u.gl_uniforms(*self.size))
         ctx.depth_func = "<="
         ctx.depth_mask = False
@@ -150,12 +153,16 @@ class GLColdPlace:
         t0 = clock()
         fbo, refl = self._fbo["reflection"]
         fbo.use()
-        fbo.clear(0.0, 0.0, 0.0, 1.0, depth=1.0)
-        if "reflection" in passes and "water" in passes:
-            if "terrain" in passes:
-                self._draw_terrain(fi.mirror_view_proj, fi.mirror.world_basis()[0])
-            if "sky" in passes:
-                self._draw_sky(*fi.mirror.world_basis(), fi.mirror, fi.t)
+        fbo.clear(0.0, 0.0, 0.0, 0.0, depth=1.0)
+        if "reflection" in passes and "water" in passes and "terrain" in passes:
+            self._draw_terrain(fi.mirror_view_proj, fi.mirror.world_basis()[0])
+        ctx.finish()
+        t_refl = clock()
+        fbo, refr = self._fbo["refraction"]
+        fbo.use()
+        fbo.clear(0.0, 0.0, 0.0, 0.0, depth=1.0)
+        if "refraction" in passes and "water" in passes and "terrain" in passes:
+            self._draw_terrain(fi.refraction_view_proj, fi.camera.world_basis()[0])
         ctx.finish()
         t1 = clock()
 
@@ -169,11 +176,15 @@ class GLColdPlace:
         t2 = clock()
         if "water" in passes:
             prog = self._progs["water"]
-            self._set(prog, water.gl_uniforms(s.water, fi.view_proj, eye, fi.t, self.size, s.terrain))
+            self._set(prog, water.gl_uniforms(
+                s.water, fi.view_proj, eye, fi.t, self.size, s.terrain,
+                mirror_view_proj=fi.mirror_view_proj, sky=s.sky if "sky" in passes else None))
             refl.use(0)
             self._height_linear.use(1)
+            refr.use(2)
             prog["u_reflection"].value = 0
             prog["u_height"].value = 1
+            prog["u_refraction"].value = 2
             self._vao_water.render(ctx.TRIANGLES)
         ctx.finish()
         t3 = clock()
@@ -197,7 +208,8 @@ class GLColdPlace:
             result = out
         t5 = clock()
         if timings is not None:
-            timings.update(reflection=t1 - t0, terrain=t2 - t1, water=t3 - t2, sky=t4 - t3,
+            timings.update(reflection=t_refl - t0, refraction=t1 - t_refl, terrain=t2 - t1,
+                           water=t3 - t2, sky=t4 - t3,
                            snow=t5 - t4, frame=t5 - t0)
         data = np.frombuffer(result.read(), dtype=np.float32).reshape(h, w, 4)
         return data[::-1].copy()

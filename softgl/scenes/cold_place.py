@@ -7,14 +7,24 @@ into the per-frame values (cameras, matrices, uniforms) that both softgl's
 pipeline (:mod:`softgl.scenes.pipeline`) and the GLSL pipeline on llvmpipe
 (:mod:`softgl.reference.scene`) consume, so the two render the same frame.
 
-The frame, as the paper's FBO pipeline composes it::
+The frame, in passes rendered into framebuffers whose colour textures
+later passes read (the paper describes that pipeline for its snow pass;
+softgl composes the water's inputs the same way)::
 
     reflection pass   camera mirrored in the water plane (oblique near plane
-                      at the water, so only what is above it is drawn):
-                      terrain + sky -> reflection texture R
-    main pass         camera: terrain + water (sampling R) + sky where
-                      nothing else was drawn -> framebuffer S
+                      at the water, keeping the eye's side): terrain ->
+                      reflection texture R
+    refraction pass   camera with its near plane at the water, keeping the
+                      far side: the lake bed -> refraction texture B
+    main pass         camera: terrain + water (reading R and B along the
+                      reflected and refracted rays, the aurora where they
+                      miss the terrain) + sky where nothing else was drawn
+                      -> framebuffer S
     snow pass         full screen over S's colour texture -> the frame
+
+``preset="paper"`` renders only what the paper describes (no fog, the
+bare aurora march over one dark blue); the default preset is softgl's look
+(README, "Deviations from the paper").
 """
 
 from __future__ import annotations
@@ -27,14 +37,33 @@ import numpy as np
 
 from .. import config
 from ..camera import Camera
+from ..shaders.aurora import DEFAULT_STYLE, PAPER_STYLE, AuroraStyle
 from ..shaders.terrain import TerrainParams, TerrainShading
 from ..shaders.water import WaterParams
 from .camera_path import OrbitPath, StillCamera
 from .maps import as_height_map, as_normal_map, default_height_map, default_normal_map
 
-PASSES = ("reflection", "terrain", "water", "sky", "snow")
+PASSES = ("reflection", "refraction", "terrain", "water", "sky", "snow")
+PRESETS = ("default", "paper")
+
+
+def preset_parameters(preset: str):
+    """(TerrainShading, WaterParams, AuroraStyle) of a preset: "default" or "paper".
+
+    "paper" keeps only what the paper describes: no distance fog on the
+    terrain and the water, and the aurora march as printed (gain 1, no
+    smoothstep, horizon fade, gradient or glow band) over one dark blue.
+    """
+    if preset == "default":
+        return TerrainShading(), WaterParams(), DEFAULT_STYLE
+    if preset == "paper":
+        return TerrainShading(fog_density=0.0), WaterParams(fog_density=0.0), PAPER_STYLE
+    raise ValueError(f"preset must be one of {', '.join(PRESETS)}, got {preset!r}")
 SNOW_METHODS = ("fast", "reference")
 MAX_PIXELS = 8192 * 8192
+#: Times beyond this many seconds lose the float32 precision the shaders'
+#: phases need (and beyond the range of their inline sin/cos).
+MAX_TIME = 1.0e6
 
 
 def check_size(width, height):
@@ -58,9 +87,47 @@ def check_time(t) -> float:
         tf = float(t)
     except (TypeError, ValueError):
         raise ValueError(f"time must be a number, got {t!r}") from None
-    if not math.isfinite(tf):
-        raise ValueError(f"time must be finite, got {t!r}")
+    if not math.isfinite(tf) or abs(tf) > MAX_TIME:
+        raise ValueError(f"time must be a finite number of seconds in [-{MAX_TIME:g}, "
+                         f"{MAX_TIME:g}], got {t!r}")
     return tf
+
+
+def _finite(name, values, lo=-math.inf, hi=math.inf, lo_open=False):
+    for v in np.atleast_1d(np.asarray(values, dtype=np.float64)).reshape(-1):
+        ok = math.isfinite(v) and (v > lo if lo_open else v >= lo) and v <= hi
+        if not ok or abs(v) > 3.0e38:
+            bound = f"{'(' if lo_open else '['}{lo:g}, {hi:g}]"
+            raise ValueError(f"{name} must be finite and in {bound}, got {values!r}")
+
+
+def _check_parameters(scene):
+    """Reject shader parameters that float32 cannot hold or that make the shaders give NaN."""
+    w, sh, sky = scene.water, scene.shading, scene.sky
+    if not isinstance(w, WaterParams):
+        raise ValueError("water must be a softgl WaterParams")
+    if not isinstance(sh, TerrainShading):
+        raise ValueError("shading must be a softgl TerrainShading")
+    if not isinstance(sky, AuroraStyle):
+        raise ValueError("sky must be a softgl AuroraStyle")
+    _finite("water.level", w.level, -1e4, 1e4)
+    _finite("water.waves", w.waves, -1e4, 1e4)
+    _finite("water.amplitudes", w.amplitudes, -10.0, 10.0)
+    _finite("water.eta1", w.eta1, 0.0, 100.0, lo_open=True)
+    _finite("water.eta2", w.eta2, 0.0, 100.0, lo_open=True)
+    _finite("water.lookup_distance", w.lookup_distance, 0.0, 1e4)
+    _finite("water.max_offset", w.max_offset, 0.0, 1.0)
+    for name in ("deep_color", "absorption", "fog_color"):
+        _finite(f"water.{name}", getattr(w, name), 0.0, 1e4)
+    _finite("water.fog_density", w.fog_density, 0.0, 1e4)
+    _finite("shading.light_position", sh.light_position, -1e6, 1e6)
+    for name in ("light_color", "ambient", "albedo", "fog_color"):
+        _finite(f"shading.{name}", getattr(sh, name), 0.0, 1e4)
+    _finite("shading.fog_density", sh.fog_density, 0.0, 1e4)
+    _finite("shading.bump", sh.bump, 0.0, 1.0)
+    _finite("shading.normal_tiling", sh.normal_tiling, 0.0, 1e4)
+    sky.flags()
+    _finite("snow_intensity", scene.snow_intensity, 0.0, 1e4)
 
 
 class FrameInputs(NamedTuple):
@@ -73,6 +140,8 @@ class FrameInputs(NamedTuple):
     mirror: Camera              # the camera reflected in the water's rest plane
     view_proj: np.ndarray       # (4, 4) float64, world -> clip
     mirror_view_proj: np.ndarray
+    refraction_view_proj: np.ndarray   # the camera, near plane in the water, far side kept
+    under: bool                 # the eye is below the water's rest plane
 
 
 @dataclass
@@ -95,8 +164,10 @@ class ColdPlace:
     terrain_resolution: int = 256
     water_resolution: int = 96
     terrain: TerrainParams = TerrainParams()
-    shading: TerrainShading = TerrainShading()
-    water: WaterParams = WaterParams()
+    shading: TerrainShading | None = None     # None: the preset's
+    water: WaterParams | None = None          # None: the preset's
+    sky: AuroraStyle | None = None            # None: the preset's
+    preset: str = "default"
     passes: tuple = PASSES
     snow: str = "fast"
     snow_count: int = 200
@@ -104,6 +175,11 @@ class ColdPlace:
 
     def __post_init__(self):
         self.width, self.height = check_size(self.width, self.height)
+        shading, water, sky = preset_parameters(self.preset)
+        self.shading = shading if self.shading is None else self.shading
+        self.water = water if self.water is None else self.water
+        self.sky = sky if self.sky is None else self.sky
+        _check_parameters(self)
         if isinstance(self.passes, str):
             self.passes = tuple(p.strip() for p in self.passes.split(",") if p.strip())
         unknown = [p for p in self.passes if p not in PASSES]
@@ -155,9 +231,13 @@ class ColdPlace:
         t = check_time(t)
         cam = self.camera_at(t)
         aspect = self.width / self.height
-        mirror = cam.mirrored(self.water.level)
+        level = float(self.water.level)
+        under = bool(float(cam.eye[1]) < level)
+        mirror = cam.mirrored(level)
+        beyond = cam.clipped(level, keep_above=under)
         return FrameInputs(t, self.width, self.height, cam, mirror,
-                           cam.view_projection(aspect), mirror.view_projection(aspect))
+                           cam.view_projection(aspect), mirror.view_projection(aspect),
+                           beyond.view_projection(aspect), under)
 
     def with_size(self, width, height) -> "ColdPlace":
         """The same scene at another image size (maps are shared, not reloaded)."""

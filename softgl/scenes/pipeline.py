@@ -32,6 +32,7 @@ other pixels it shades (``softgl.config.FASTMATH``).
 
 from __future__ import annotations
 
+import threading
 import time
 from collections import namedtuple
 
@@ -47,22 +48,31 @@ from .masks import copy_where_ids, id_range_mask, stencil_clear
 
 CLEAR = (0.0, 0.0, 0.0, 1.0)
 
-_StaticLayers = namedtuple("_StaticLayers", "tri_id depth color mirror_tri_id mirror_color")
+_StaticLayers = namedtuple("_StaticLayers", "tri_id depth color")
 
 
-def _aurora_uniforms(cam, t, aspect):
+def _aurora_uniforms(cam, t, aspect, style):
     eye, right, up, fwd = cam.world_basis()
-    return aurora.AuroraUniforms(t, eye, right, up, fwd, cam.tan_half_fov, aspect).canonical()
+    return aurora.AuroraUniforms(t, eye, right, up, fwd, cam.tan_half_fov, aspect,
+                                 style).canonical()
 
 
 class Renderer:
-    """Renders frames of one :class:`~softgl.scenes.ColdPlace`."""
+    """Renders frames of one :class:`~softgl.scenes.ColdPlace`.
+
+    A renderer may be shared between threads: :meth:`render` holds a lock
+    (its targets and work arrays are reused from frame to frame), so calls
+    from several threads run one after another and each returns the frame
+    a lone call would.  For frames in parallel, use one renderer per thread
+    or process.
+    """
 
     def __init__(self, scene):
         # With an empty kernel cache, a helper process compiles the late
         # passes' kernels meanwhile (softgl.scenes.warm).
         warm.start_helper()
         self.scene = scene
+        self._lock = threading.Lock()
         w, h = scene.width, scene.height
         self.uv, self.terrain_idx = terrain.grid_uv(scene.terrain_resolution)
         self.water_xz, self.water_idx = water.water_grid(scene.terrain.size, scene.water_resolution)
@@ -74,55 +84,65 @@ class Renderer:
         self.height_tex = Texture2D(self.height[:, :, None], filter="linear", wrap="clamp_to_edge")
         self.main = Framebuffer(w, h, depth=False)
         self.reflection = Framebuffer(w, h, depth=False)
+        self.refraction = Framebuffer(w, h, depth=False)
         self.reflection_tex = self.reflection.color_texture(filter="linear", wrap="clamp_to_edge")
+        self.refraction_tex = self.refraction.color_texture(filter="linear", wrap="clamp_to_edge")
         self.vis = VisibilityBuffer(w, h)
         self.vis_reflection = VisibilityBuffer(w, h)
+        self.vis_refraction = VisibilityBuffer(w, h)
         # Per-frame geometry arrays, reused (fresh large arrays cost page
         # faults on first touch): clip positions and edge functions of the
-        # terrain for the main and the mirrored camera, and of the water.
+        # terrain for each view, and of the water.
         n_t = self.terrain_idx.shape[0]
-        self._clip = {k: np.empty((self.terrain_world.shape[0], 4), np.float32)
-                      for k in ("main", "mirror")}
-        self._setup = {k: np.empty((n_t, 9), np.float64) for k in ("main", "mirror")}
+        views = ("main", "mirror", "beyond")
+        self._clip = {k: np.empty((self.terrain_world.shape[0], 4), np.float32) for k in views}
+        self._setup = {k: np.empty((n_t, 9), np.float64) for k in views}
         self._water_setup = np.empty((self.water_idx.shape[0], 9), np.float64)
         self._mask_work = (np.empty((h, w), np.uint8), np.empty((h, w), np.uint8))
         self._last_camera = None   # see _static_layers
         self._static = None
         self._sky_mask = np.empty((h, w), np.bool_)
-        # Terrain triangles wholly below the lowest the swell reaches: hidden
-        # under the water from a camera above it, clipped by the mirrored
-        # camera's near plane (see _terrain_triangles).
+        # Terrain triangles wholly below the lowest the swell reaches, and
+        # those wholly above the highest: each view needs only one side of
+        # the water (see _terrain_triangles).
         self._swell_bound = float(np.abs(water.wave_table(scene.water)[:, 4]).sum())
-        top = self.terrain_world[self.terrain_idx][:, :, 1].max(axis=1)
-        keep = top >= np.float32(scene.water.level - self._swell_bound)
+        tri_y = self.terrain_world[self.terrain_idx][:, :, 1]
+        level = np.float32(scene.water.level)
+        keep = tri_y.max(axis=1) >= level - np.float32(self._swell_bound)
         self._terrain_idx_dry = np.ascontiguousarray(self.terrain_idx[keep])
-        self._tidx = {"main": self.terrain_idx, "mirror": self.terrain_idx}
+        keep = tri_y.min(axis=1) <= level + np.float32(self._swell_bound)
+        self._terrain_idx_wet = np.ascontiguousarray(self.terrain_idx[keep])
+        self._tidx = {k: self.terrain_idx for k in views}
 
     # -------------------------------------------------------------- passes
-    def _terrain_triangles(self, camera, eye):
-        """The terrain triangles each view needs this frame: {"main": ..., "mirror": ...}.
+    def _terrain_triangles(self, camera, eye, under):
+        """The terrain triangles each view needs this frame: {"main", "mirror", "beyond"}.
 
-        A triangle whose vertices all lie below ``level - A`` (A bounds the
-        swell) can never be seen: the mirrored camera's oblique near plane
-        (the plane y = level) clips it whole, and from an eye above
-        ``level + A`` over the terrain square (which the water grid covers)
-        every ray to it crosses the water surface first, nearer by more than
-        the near plane's distance, so the water wins its depth test at every
-        pixel.  Leaving such triangles out gives the same visibility buffer
-        (ids renumbered within the list) with a third fewer triangles.
+        The mirrored view shows the eye's side of the water and the
+        refraction view the far side; their oblique near planes lie in the
+        plane y = level, so a triangle wholly on the other side (beyond
+        the swell's bound A) is clipped whole and can be left out.  For
+        the main view, a triangle wholly below ``level - A`` can never be
+        seen from an eye above ``level + A`` over the terrain square (which
+        the water grid covers): every ray to it crosses the water surface
+        first, nearer by more than the near plane's distance, so the water
+        wins its depth test at every pixel.  Leaving such triangles out
+        gives the same visibility buffers (ids renumbered within the list).
         """
         s = self.scene
         half = 0.5 * float(s.terrain.size)
-        # A point of the view at distance d from the eye has view depth at
-        # least d * cos_max (the frustum's corner angle): the water's hit
-        # point, at least (eye.y - level - A) away, is beyond the near plane.
         tan_y = np.tan(np.radians(float(camera.fov_y)) / 2.0)
         cos_max = 1.0 / np.sqrt(1.0 + tan_y * tan_y * (1.0 + (s.width / s.height) ** 2))
         margin = self._swell_bound + float(camera.near) / cos_max + 1e-3
         above = ("water" in s.passes and abs(float(eye[0])) <= half
                  and abs(float(eye[2])) <= half and float(eye[1]) > float(s.water.level) + margin)
-        dry = self._terrain_idx_dry
-        return {"main": dry if above else self.terrain_idx, "mirror": dry}
+        dry, wet = self._terrain_idx_dry, self._terrain_idx_wet
+        level = float(s.water.level)
+        if abs(float(eye[1]) - level) <= 1e-6 * max(1.0, abs(level)):
+            # an eye in the plane: the views get no oblique near plane (Camera.projection)
+            dry = wet = self.terrain_idx
+        return {"main": dry if above else self.terrain_idx,
+                "mirror": wet if under else dry, "beyond": dry if under else wet}
 
     def _terrain(self, vis, view_proj, which):
         pos = terrain.to_clip(self.terrain_world, view_proj, out=self._clip[which])
@@ -141,32 +161,28 @@ class Renderer:
     def reflection_margin(self):
         """How far (rx, ry) in pixels a water lookup can stray from its own pixel.
 
-        The reflection is sampled at ``gl_FragCoord.xy / resolution + N.xz *
-        distortion``; with the swell's steepest slope G, ``|N.xz| <= G /
-        sqrt(1 + G^2)``.  One more texel for the bilinear footprint, one for
-        rounding.
+        The reflection and refraction targets are read at most
+        ``WaterParams.max_offset`` (in uv) from the fragment's own pixel;
+        one more texel for the bilinear footprint, one for rounding.
         """
         s = self.scene
-        table = water.wave_table(s.water)
-        g = float(np.sum(np.abs(table[:, 4] * table[:, 2]) * np.hypot(table[:, 0], table[:, 1])))
-        shift = abs(s.water.distortion) * g / np.sqrt(1.0 + g * g)
+        shift = abs(float(s.water.max_offset))
         return int(np.ceil(shift * s.width)) + 2, int(np.ceil(shift * s.height)) + 2
 
-    def _static_layers(self, fi, eye, eye_m, use_reflection):
-        """The terrain's coverage and colours, kept while the camera stands still.
+    def _static_layers(self, fi, eye):
+        """The main view's terrain coverage and colours, kept while the camera stands still.
 
-        Nothing of the terrain depends on time: with the same camera (and so
-        the same mirrored camera) as the previous frame, its visibility
-        buffer and shaded colours are those of the previous frame.  From the
-        second frame of a still camera on, they are rendered once in full
-        (the mirrored view unmasked, as a full render would) and copied in
-        where needed; any other frame returns None and renders them afresh.
+        Nothing of the terrain depends on time: with the same camera as the
+        previous frame, its visibility buffer and shaded colours are those
+        of the previous frame.  From the second frame of a still camera on,
+        they are rendered once and copied in; any other frame returns None
+        and renders them afresh.  (The reflection and refraction targets,
+        shaded only where the water reads them, are rendered every frame.)
         """
         if "terrain" not in self.scene.passes:
             return None
-        key = (np.asarray(fi.view_proj, np.float32).tobytes(),
-               np.asarray(fi.mirror_view_proj, np.float32).tobytes(),
-               tuple(float(x) for x in eye), tuple(float(x) for x in eye_m), use_reflection)
+        key = (np.asarray(fi.view_proj, np.float64).tobytes(),
+               tuple(float(x) for x in eye))
         last, self._last_camera = self._last_camera, key
         if key != last:
             self._static = None
@@ -179,16 +195,25 @@ class Renderer:
         fb.clear(CLEAR, depth=None)
         geo = self._terrain(vis, fi.view_proj, "main")
         self._shade_terrain(fb, vis, geo, eye)
-        mirror_tri_id = mirror_color = None
-        if use_reflection:
-            rvis = VisibilityBuffer(w, h)
-            rfb = Framebuffer(w, h, depth=False)
-            rfb.clear(CLEAR, depth=None)
-            mgeo = self._terrain(rvis, fi.mirror_view_proj, "mirror")
-            self._shade_terrain(rfb, rvis, mgeo, eye_m)
-            mirror_tri_id, mirror_color = rvis.tri_id, rfb.color
-        self._static = _StaticLayers(vis.tri_id, vis.depth, fb.color, mirror_tri_id, mirror_color)
+        self._static = _StaticLayers(vis.tri_id, vis.depth, fb.color)
         return self._static
+
+    def _beside_water(self, fb, vis, view_proj, which, eye, needed, on):
+        """One of the water's input targets: the terrain of one view where ``needed``.
+
+        Rgb premultiplied by coverage, alpha the coverage (0 where no terrain
+        was drawn), so the water blends what it reads there with the sky or
+        the deep water.
+        """
+        fb.color.fill(0.0)
+        if not on or "terrain" not in self.scene.passes:
+            return
+        # Depth 0 (the near plane) where no water looks: every fragment
+        # there fails the depth test, and the rasterizer's per-tile
+        # early-z skips the tiles that lie wholly outside, as a stencil would.
+        stencil_clear(vis, needed)
+        geo = self._terrain(vis, view_proj, which)
+        self._shade_terrain(fb, vis, geo, eye, needed)
 
     def render(self, t, timings: dict | None = None, out: np.ndarray | None = None) -> np.ndarray:
         """The frame at time ``t``: (H, W, 4) float32, row 0 at the top.
@@ -202,6 +227,11 @@ class Renderer:
         if out is not None:
             out = out_array(out, (s.height, s.width, 4), np.float32, "render")
         fi = s.frame_inputs(t)
+        with self._lock:
+            return self._render(fi, timings, out)
+
+    def _render(self, fi, timings, out):
+        s = self.scene
         passes = s.passes
         aspect = s.width / s.height
         clock = time.perf_counter
@@ -209,14 +239,12 @@ class Renderer:
         fb, vis = self.main, self.vis
         eye = fi.camera.world_basis()[0]
         eye_m = fi.mirror.world_basis()[0]
-        self._tidx = self._terrain_triangles(fi.camera, eye)
+        self._tidx = self._terrain_triangles(fi.camera, eye, fi.under)
         n_terrain = self._tidx["main"].shape[0]
-        n_mirror = self._tidx["mirror"].shape[0]
-        use_reflection = "reflection" in passes and "water" in passes
-        static = self._static_layers(fi, eye, eye_m, use_reflection)
+        static = self._static_layers(fi, eye)
 
         # Main-pass coverage first: terrain then water into one visibility
-        # buffer.  The water's pixels tell the reflection pass where it is read.
+        # buffer.  The water's pixels tell the other passes where it reads.
         geo = None
         if static is not None:
             np.copyto(vis.tri_id, static.tri_id)
@@ -231,37 +259,21 @@ class Renderer:
             rasterize(vis, wpos, self.water_idx, id_base=n_terrain)
         t1 = clock()
 
-        # 1. The reflection pass, shaded only where the water will sample it.
-        # With the sky on, every such pixel is written (terrain or sky), so
-        # the target needs no clear; the others are never read.
-        if not (use_reflection and "sky" in passes):
-            self.reflection.clear(CLEAR, depth=None)
-        if use_reflection:
+        # 1. The reflection and refraction targets, shaded only where the
+        # water reads them.
+        needed = None
+        if "water" in passes:
             rx, ry = self.reflection_margin()
             needed = id_range_mask(vis.tri_id, n_terrain, n_terrain + n_water, rx, ry,
                                    work=self._mask_work)
-            if static is not None:
-                mirror_ids = static.mirror_tri_id
-                copy_where_ids(self.reflection.color, static.mirror_color, mirror_ids, 0,
-                               n_mirror, needed)
-            else:
-                rvis = self.vis_reflection
-                # Depth 0 (the near plane) where no water looks: every fragment
-                # there fails the depth test, and the rasterizer's per-tile
-                # early-z skips the tiles that lie wholly outside, as a stencil would.
-                stencil_clear(rvis, needed)
-                if "terrain" in passes:
-                    mgeo = self._terrain(rvis, fi.mirror_view_proj, "mirror")
-                    self._shade_terrain(self.reflection, rvis, mgeo, eye_m, needed)
-                mirror_ids = rvis.tri_id
-            if "sky" in passes:
-                sky = np.less(mirror_ids, 0, out=self._sky_mask)
-                np.logical_and(sky, needed, out=sky)
-                aurora.shade_sky(self.reflection.color, sky,
-                                 _aurora_uniforms(fi.mirror, fi.t, aspect))
+        self._beside_water(self.reflection, self.vis_reflection, fi.mirror_view_proj, "mirror",
+                           eye_m, needed, needed is not None and "reflection" in passes)
         t2 = clock()
+        self._beside_water(self.refraction, self.vis_refraction, fi.refraction_view_proj,
+                           "beyond", eye, needed, needed is not None and "refraction" in passes)
+        t3 = clock()
 
-        # 2. The main pass's shading: terrain, water (reading the reflection),
+        # 2. The main pass's shading: terrain, water (reading both targets),
         # sky.  With the sky on every pixel is written: no clear.
         if "sky" not in passes:
             fb.clear(CLEAR, depth=None)
@@ -269,16 +281,19 @@ class Renderer:
             copy_where_ids(fb.color, static.color, vis.tri_id, 0, n_terrain)
         elif geo is not None:
             self._shade_terrain(fb, vis, geo, eye)
-        t3 = clock()
+        t4 = clock()
+        sky_u = _aurora_uniforms(fi.camera, fi.t, aspect, s.sky)
         if "water" in passes:
             wsetup = triangle_setup(wpos, self.water_idx, fb.width, fb.height, out=self._water_setup)
             water.shade_water(fb.color, vis.tri_id, n_terrain, wsetup, self.water_idx, wworld,
-                              fi.t, self.reflection_tex, self.height_tex, s.water, eye, s.terrain)
-        t4 = clock()
-        if "sky" in passes:
-            aurora.shade_sky(fb.color, np.less(vis.tri_id, 0, out=self._sky_mask),
-                             _aurora_uniforms(fi.camera, fi.t, aspect))
+                              fi.t, self.reflection_tex, self.refraction_tex, self.height_tex,
+                              s.water, eye, s.terrain, view_proj=fi.view_proj,
+                              mirror_view_proj=fi.mirror_view_proj,
+                              sky=sky_u if "sky" in passes else None)
         t5 = clock()
+        if "sky" in passes:
+            aurora.shade_sky(fb.color, np.less(vis.tri_id, 0, out=self._sky_mask), sky_u)
+        t6 = clock()
 
         # 3. Snow over the main framebuffer's colour.
         if "snow" in passes:
@@ -289,10 +304,11 @@ class Renderer:
             frame = out
         else:
             frame = fb.color.copy()
-        t6 = clock()
+        t7 = clock()
         if timings is not None:
-            timings.update(raster=t1 - t0, reflection=t2 - t1, terrain=t3 - t2, water=t4 - t3,
-                           sky=t5 - t4, snow=t6 - t5, frame=t6 - t0)
+            timings.update(raster=t1 - t0, reflection=t2 - t1, refraction=t3 - t2,
+                           terrain=t4 - t3, water=t5 - t4, sky=t6 - t5, snow=t7 - t6,
+                           frame=t7 - t0)
         return frame
 
 

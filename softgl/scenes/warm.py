@@ -98,7 +98,8 @@ def compile_late_kernels():
     refl = Texture2D(out, filter="linear", wrap="clamp_to_edge", _share=True)
     hmap = Texture2D(height[:, :, None], filter="linear", wrap="clamp_to_edge")
     water.shade_water(out, tri_id, 0, triangle_setup(wpos, widx, w, h), widx, wworld, 0.0, refl,
-                      hmap, scene.water, eye, scene.terrain)
+                      refl, hmap, scene.water, eye, scene.terrain, view_proj=vp,
+                      mirror_view_proj=vp, sky=u)
     # 3. the terrain's fragment stage, unmasked and masked
     uv, tidx = terrain.grid_uv(4)
     world, normal = terrain.terrain_geometry(uv, height, scene.terrain)

@@ -3,11 +3,13 @@
 Vertex stage: a plane grid at the rest level displaced by four waves,
 even ones ``sin``, odd ones ``cos`` of ``k * dot(d, xz) + w * t``.
 
-Fragment stage: the analytic normal of the swell, reflection (eq. 1),
-refraction (eq. 2) and the Fresnel reflectance (eqs. 3-5) mixing the
-reflected light (a planar reflection target sampled in screen space with
-a ripple offset) and the refracted light (a depth-tinted water colour:
-the bed colour absorbed along the refracted path down to the terrain).
+Fragment stage: the analytic normal of the swell, the reflected ray of
+eq. 1 and the refracted ray of eq. 2, and the Fresnel reflectance (eqs.
+3-5) mixing the reflected light (the planar reflection target read where
+the reflected ray points, the aurora along that ray where it misses the
+terrain) and the refracted light (the refraction target, the lake bed, read
+where the refracted ray meets it, absorbed along its path through the
+water).  ``glsl/water.frag`` says how, and which approximation remains.
 
 Speed: the sines, cosines and exponentials are the inline float32
 polynomials of :mod:`softgl.glsl.fastmath` (within 2 ulp of the C library,
@@ -28,7 +30,8 @@ from numba import prange
 from .._jit import kernel, parallel_kernel
 from ..glsl import dot3, length3, mix, normalize3
 from ..glsl import fastmath
-from ..optics import fresnel_reflectance, refraction3
+from ..optics import fresnel_reflectance, reflection3, refraction3
+from . import aurora
 from ..config import SPAN_CHUNK
 from ..raster import interpolate3, vertex_weights
 from ..rows import row_stride
@@ -49,8 +52,8 @@ class WaterParams(NamedTuple):
     amplitudes: tuple = (0.030, 0.020, 0.010, 0.005)
     eta1: float = 1.000293            # air
     eta2: float = 1.333               # water
-    distortion: float = 0.045         # screen-space ripple of the reflection lookup
-    bed_color: tuple = (0.10, 0.16, 0.22)
+    lookup_distance: float = 6.0      # assumed distance to what a reflected ray meets (world units)
+    max_offset: float = 0.03          # largest uv offset of a reflection or refraction lookup
     deep_color: tuple = (0.005, 0.025, 0.05)
     absorption: tuple = (0.9, 0.45, 0.3)  # per world unit of path, red goes first
     fog_color: tuple = (0.035, 0.06, 0.14)
@@ -134,15 +137,21 @@ def water_vertex(xz, view_proj, t, params: WaterParams = WaterParams()):
     return pos_clip, world
 
 
-def gl_uniforms(params: WaterParams, view_proj, eye, t, resolution, terrain) -> dict:
+def gl_uniforms(params: WaterParams, view_proj, eye, t, resolution, terrain, *,
+                mirror_view_proj=None, sky=None) -> dict:
     """The uniforms of water.vert/water.frag for the same inputs as the port.
 
     ``terrain`` is the :class:`~softgl.shaders.terrain.TerrainParams` of
-    the lake bed.  Matrices are passed column-major, as GLSL stores them.
+    the lake bed; ``mirror_view_proj`` the mirrored camera's matrix (None:
+    ``view_proj``); ``sky`` an :class:`~softgl.shaders.aurora.AuroraStyle`
+    (None: no sky in the reflections).  Matrices are passed column-major,
+    as GLSL stores them.
     """
     table = wave_table(params)
+    mvp = view_proj if mirror_view_proj is None else mirror_view_proj
     return {
         "u_view_proj": np.ascontiguousarray(np.asarray(view_proj, np.float32).T),
+        "u_mirror_view_proj": np.ascontiguousarray(np.asarray(mvp, np.float32).T),
         "u_time": float(t),
         "u_level": float(params.level),
         "u_waves": np.ascontiguousarray(table[:, :4]),
@@ -154,66 +163,148 @@ def gl_uniforms(params: WaterParams, view_proj, eye, t, resolution, terrain) -> 
         "u_height_offset": float(terrain.height_offset),
         "u_eta1": float(params.eta1),
         "u_eta2": float(params.eta2),
-        "u_distortion": float(params.distortion),
-        "u_bed_color": tuple(float(x) for x in params.bed_color),
+        "u_lookup_distance": float(params.lookup_distance),
+        "u_max_offset": float(params.max_offset),
+        "u_sky_on": 0.0 if sky is None else 1.0,
         "u_deep_color": tuple(float(x) for x in params.deep_color),
         "u_absorption": tuple(float(x) for x in params.absorption),
         "u_fog_color": tuple(float(x) for x in params.fog_color),
         "u_fog_density": float(params.fog_density),
+        **aurora.style_gl_uniforms(aurora.DEFAULT_STYLE if sky is None else sky),
     }
 
 
 # ------------------------------------------------------------ fragment pass
+# The fragment stage's uniforms packed for the kernels, (54,) float32, at
+# these offsets:
+_U_EYE, _U_ETA1, _U_ETA2, _U_MAXOFF, _U_LEVEL, _U_SIZE, _U_HSCALE, _U_HOFF = 0, 3, 4, 5, 6, 7, 8, 9
+_U_DEEP, _U_ABS, _U_FOG, _U_FOGD, _U_LOOK, _U_SKY, _U_MVP, _U_VP = 10, 13, 16, 19, 20, 21, 22, 38
+_N_UNIFORMS = 54
 
-def uniform_array(params: WaterParams, eye, terrain) -> np.ndarray:
-    """The fragment stage's uniforms packed for the kernel, (23,) float32.
 
-    eye (3), eta1, eta2, distortion, level, terrain size, height scale,
-    height offset, bed_color (3), deep_color (3), absorption (3),
-    fog_color (3), fog_density.
+def uniform_array(params: WaterParams, eye, terrain, view_proj=None, mirror_view_proj=None,
+                  sky_on=False) -> np.ndarray:
+    """The fragment stage's uniforms packed for the kernel, (54,) float32.
+
+    eye (3), eta1, eta2, max_offset, level, terrain size, height scale,
+    height offset, deep_color (3), absorption (3), fog_color (3),
+    fog_density, lookup_distance, sky on (0 or 1), the mirrored camera's
+    and the camera's view-projection matrices (16 each, row-major).
     """
-    vals = [*eye, params.eta1, params.eta2, params.distortion, params.level, terrain.size,
-            terrain.height_scale, terrain.height_offset, *params.bed_color, *params.deep_color,
-            *params.absorption, *params.fog_color, params.fog_density]
+    vp = np.eye(4) if view_proj is None else np.asarray(view_proj, np.float64)
+    mvp = vp if mirror_view_proj is None else np.asarray(mirror_view_proj, np.float64)
+    if vp.shape != (4, 4) or mvp.shape != (4, 4):
+        raise ValueError("water: view-projection matrices must be (4, 4)")
+    vals = [*eye, params.eta1, params.eta2, params.max_offset, params.level, terrain.size,
+            terrain.height_scale, terrain.height_offset, *params.deep_color,
+            *params.absorption, *params.fog_color, params.fog_density, params.lookup_distance,
+            1.0 if sky_on else 0.0, *mvp.reshape(-1), *vp.reshape(-1)]
     a = np.asarray(vals, dtype=np.float32)
-    if a.shape != (23,) or not np.isfinite(a).all():
+    if a.shape != (_N_UNIFORMS,) or not np.isfinite(a).all():
         raise ValueError("water: expected finite 3-vectors and scalars")
+    if not (params.eta1 > 0 and params.eta2 > 0):
+        raise ValueError(f"water: indices of refraction must be > 0, got eta1={params.eta1!r}, "
+                         f"eta2={params.eta2!r}")
+    if not (0.0 <= params.max_offset <= 1.0 and params.lookup_distance >= 0.0):
+        raise ValueError("water: max_offset must be in [0, 1] and lookup_distance >= 0")
     return a
 
 
-@kernel
-def water_color(p, waves, t, frag_x, frag_y, width, height, reflection, height_map, u):
-    """water.frag for one fragment at world ``p``, window ``(frag_x, frag_y)``: an RGB tuple."""
-    eye = (u[0], u[1], u[2])
-    eta1 = u[3]
-    eta2 = u[4]
-    N = swell_normal(waves, p[0], p[2], t)
-    I = normalize3((p[0] - eye[0], p[1] - eye[1], p[2] - eye[2]))
+@kernel(inline="always")
+def _lookup(u, o, px, py, pz, fu, fv):
+    """GLSL ``lookup``: where the target drawn by the matrix at u[o:o+16] shows p, clamped."""
+    qx = u[o] * px + u[o + 1] * py + u[o + 2] * pz + u[o + 3]
+    qy = u[o + 4] * px + u[o + 5] * py + u[o + 6] * pz + u[o + 7]
+    qw = u[o + 12] * px + u[o + 13] * py + u[o + 14] * pz + u[o + 15]
+    m = u[_U_MAXOFF]
+    ok = qw > F32(1e-6)
+    half = F32(0.5)
+    ox = (qx / qw * half + half - fu) if ok else F32(0.0)
+    oy = (qy / qw * half + half - fv) if ok else F32(0.0)
+    ox = min(max(ox, -m), m)
+    oy = min(max(oy, -m), m)
+    return fu + ox, fv + oy
+
+
+@kernel(inline="always")
+def _optics(waves, t, x, y, z, u):
+    """N, I, R, T and FR at the surface point (x, y, z), flipped for an eye under the water."""
+    N = swell_normal(waves, x, z, t)
+    I = normalize3((x - u[_U_EYE], y - u[_U_EYE + 1], z - u[_U_EYE + 2]))
+    under = u[_U_EYE + 1] < u[_U_LEVEL]
+    eta1 = u[_U_ETA2] if under else u[_U_ETA1]
+    eta2 = u[_U_ETA1] if under else u[_U_ETA2]
+    if under:
+        N = (-N[0], -N[1], -N[2])
+    R = reflection3(I, N)
     T = refraction3(I, N, eta1, eta2)
     FR = fresnel_reflectance(-dot3(N, I), eta1, eta2)
-    # Reflected light: the mirrored scene in screen space, rippled by N.
-    ru = frag_x / width + N[0] * u[5]
-    rv = frag_y / height + N[2] * u[5]
-    refl = texture(reflection, ru, rv)
-    # Refracted light: absorbed along the refracted path to the lake bed.
-    size = u[7]
-    hu = p[0] / size + F32(0.5)
-    hv = F32(0.5) - p[2] / size
-    bed = u[9] + u[8] * texture(height_map, hu, hv)[0]
-    depth = max(u[6] - bed, F32(0.0))
-    path = depth / max(-T[1], F32(0.05))
-    fr = F32(1.0) - FR
-    c0 = FR * refl[0] + fr * mix(u[13], u[10], fastmath.exp(-u[16] * path))
-    c1 = FR * refl[1] + fr * mix(u[14], u[11], fastmath.exp(-u[17] * path))
-    c2 = FR * refl[2] + fr * mix(u[15], u[12], fastmath.exp(-u[18] * path))
-    dist = length3((p[0] - eye[0], p[1] - eye[1], p[2] - eye[2]))
-    fog = F32(1.0) - fastmath.exp(-u[22] * dist)
-    return (mix(c0, u[19], fog), mix(c1, u[20], fog), mix(c2, u[21], fog))
+    return N, I, R, T, FR, under
+
+
+@kernel(inline="always")
+def _path(u, bed_value, ty):
+    bed = u[_U_HOFF] + u[_U_HSCALE] * bed_value
+    depth = max(u[_U_LEVEL] - bed, F32(0.0))
+    return depth / max(-ty, F32(0.05))
+
+
+@kernel(inline="always")
+def _mix_channel(u, ch, FR, under, path, m, ma, b, ba, sky):
+    deep = u[_U_DEEP + ch]
+    reflected = m + (F32(1.0) - ma) * (deep if under else sky)
+    seen = b + (F32(1.0) - ba) * (sky if under else deep)
+    refracted = seen if under else mix(deep, seen, fastmath.exp(-u[_U_ABS + ch] * path))
+    return FR * reflected + (F32(1.0) - FR) * refracted
+
+
+@kernel(inline="always")
+def _mix_colour(u, FR, under, path, mirrored, beyond, sky, dist):
+    """The Fresnel mix of the reflected and refracted light, then fog (water.frag's end)."""
+    fog = F32(1.0) - fastmath.exp(-u[_U_FOGD] * dist)
+    c0 = _mix_channel(u, 0, FR, under, path, mirrored[0], mirrored[3], beyond[0], beyond[3], sky[0])
+    c1 = _mix_channel(u, 1, FR, under, path, mirrored[1], mirrored[3], beyond[1], beyond[3], sky[1])
+    c2 = _mix_channel(u, 2, FR, under, path, mirrored[2], mirrored[3], beyond[2], beyond[3], sky[2])
+    return mix(c0, u[_U_FOG], fog), mix(c1, u[_U_FOG + 1], fog), mix(c2, u[_U_FOG + 2], fog)
+
+
+@kernel
+def water_color(p, waves, t, frag_x, frag_y, width, height, reflection, refraction, height_map,
+                u, sky_tables, sky_scratch):
+    """water.frag for one fragment at world ``p``, window ``(frag_x, frag_y)``: an RGB tuple.
+
+    ``sky_tables`` and ``sky_scratch`` are the aurora's fast-kernel tables
+    and a scratch buffer (:func:`sky_inputs`).
+    """
+    N, I, R, T, FR, under = _optics(waves, t, p[0], p[1], p[2], u)
+    fu = frag_x / width
+    fv = frag_y / height
+    bed_value = texture(height_map, p[0] / u[_U_SIZE] + F32(0.5), F32(0.5) - p[2] / u[_U_SIZE])[0]
+    path = _path(u, bed_value, T[1])
+    look = u[_U_LOOK]
+    ru, rv = _lookup(u, _U_MVP, p[0] + R[0] * look, p[1] + R[1] * look, p[2] + R[2] * look, fu, fv)
+    reach = look if under else path
+    tu, tv = _lookup(u, _U_VP, p[0] + T[0] * reach, p[1] + T[1] * reach, p[2] + T[2] * reach,
+                     fu, fv)
+    mirrored = texture(reflection, ru, rv)
+    beyond = texture(refraction, tu, tv)
+    sky = (F32(0.0), F32(0.0), F32(0.0))
+    if u[_U_SKY] > F32(0.5):
+        d = T if (under and T[1] > F32(0.0)) else R
+        dirs = np.empty(3, np.float32)
+        rgba = np.empty(4, np.float32)
+        dirs[0] = d[0]
+        dirs[1] = d[1]
+        dirs[2] = d[2]
+        aurora._shade_dirs(rgba, dirs, sky_tables, sky_scratch)
+        sky = (rgba[0], rgba[1], rgba[2])
+    dist = length3((p[0] - u[_U_EYE], p[1] - u[_U_EYE + 1], p[2] - u[_U_EYE + 2]))
+    return _mix_colour(u, FR, under, path, mirrored, beyond, sky, dist)
 
 
 @parallel_kernel
 def _shade_water_reference(out, tri_id, id_lo, setup, indices, world, waves, t, reflection,
-                           height_map, u):
+                           refraction, height_map, u, step_dh, step_w, rot, pa0, pb0, flags):
     # One fragment at a time through water_color: the obvious form, which
     # the span kernel below is tested against.
     height = tri_id.shape[0]
@@ -222,13 +313,16 @@ def _shade_water_reference(out, tri_id, id_lo, setup, indices, world, waves, t, 
     fw = F32(width)
     fh = F32(height)
     for r in prange(height):
+        sky_tables = aurora._tables_tuple(step_dh, step_w, rot, pa0, pb0, flags)
+        sky_scratch = np.empty(5 + 6 * aurora.MARCH_CHUNK, np.float32)
         y = height - r - 0.5
         for c in range(width):
             k = tri_id[r, c] - id_lo
             if k < 0 or k >= n_tri:
                 continue
             p = interpolate3(world, vertex_weights(setup, indices, k, c + 0.5, y))
-            col = water_color(p, waves, t, F32(c + 0.5), F32(y), fw, fh, reflection, height_map, u)
+            col = water_color(p, waves, t, F32(c + 0.5), F32(y), fw, fh, reflection, refraction,
+                              height_map, u, sky_tables, sky_scratch)
             out[r, c, 0] = col[0]
             out[r, c, 1] = col[1]
             out[r, c, 2] = col[2]
@@ -238,72 +332,47 @@ def _shade_water_reference(out, tri_id, id_lo, setup, indices, world, waves, t, 
 # -------------------------------------------------- the span (fast) kernel
 #
 # The same arithmetic as water_color, laid out so that LLVM vectorises it:
-# a row's water fragments are first gathered into flat float32 spans
-# (world position and window x), then one branch-free loop over the span
-# shades them all, with every uniform read into a local before the loop
-# and the two texture lookups in texture()'s span form
-# (softgl.texture.bilinear_footprint in the SIMD loops, the loads in a
-# scalar loop between them), and the colours are finally scattered back
-# into the row.
+# a row's water fragments are first gathered into flat float32 runs (world
+# position and window x), then branch-free loops over the run compute the
+# optics and the texture footprints (softgl.texture.bilinear_footprint),
+# scalar loops do the texel loads between them, the sky along each
+# fragment's ray is the aurora's span kernel on a run of directions, and a
+# last loop mixes the colours, which are finally scattered back into the row.
 
-# Scratch for a chunk of up to _CHUNK fragments of one row: float fields
-# and int32 texel indices, each field a run of _CHUNK values in one flat
-# array (see softgl.config.SPAN_CHUNK).
 _CHUNK = SPAN_CHUNK
-_PX, _PY, _PZ, _FX, _FR, _TY, _DIST, _RA, _RB, _HA, _HB = (j * _CHUNK for j in range(11))
-_N_FLOAT = 11
+(_PX, _PY, _PZ, _FX, _FR, _UNDER, _TX, _TY, _TZ, _DIST, _RA, _RB, _HA, _HB, _BED, _PATH,
+ _MR, _MG, _MB, _MA, _BR, _BG, _BB, _BA) = (j * _CHUNK for j in range(24))
+_N_FLOAT = 24
 _N_INT = 8
 _K0, _K1, _K2, _K3, _K4, _K5, _K6, _K7 = (j * _CHUNK for j in range(_N_INT))
 
+
 @kernel
-def _water_geometry(n, f, k, frag_y, screen_w, screen_h, waves, t, refl_dims, hmap_dims, u):
-    """Vectorised stage 1: normal, incidence, refraction and Fresnel terms, lookup texels."""
-    ex = u[0]
-    ey = u[1]
-    ez = u[2]
-    eta1 = u[3]
-    eta2 = u[4]
-    distortion = u[5]
-    size = u[7]
-    w0 = (waves[0, 0], waves[0, 1], waves[0, 2], waves[0, 3], waves[0, 4])
-    w1 = (waves[1, 0], waves[1, 1], waves[1, 2], waves[1, 3], waves[1, 4])
-    w2 = (waves[2, 0], waves[2, 1], waves[2, 2], waves[2, 3], waves[2, 4])
-    w3 = (waves[3, 0], waves[3, 1], waves[3, 2], waves[3, 3], waves[3, 4])
+def _water_optics(n, f, k, dirs, frag_y, screen_w, screen_h, waves, t, refl_dims, hmap_dims, u):
+    """Vectorised stage 1: the optics, the sky direction, the reflection and height footprints."""
     half = F32(0.5)
-    v_frag = frag_y / screen_h
+    fv = frag_y / screen_h
+    look = u[_U_LOOK]
+    size = u[_U_SIZE]
     for i in range(n):
         x = f[_PX + i]
         y = f[_PY + i]
         z = f[_PZ + i]
-        # swell_normal with the four waves written out, in the same order
-        ph0 = w0[2] * (w0[0] * x + w0[1] * z) + w0[3] * t
-        ph1 = w1[2] * (w1[0] * x + w1[1] * z) + w1[3] * t
-        ph2 = w2[2] * (w2[0] * x + w2[1] * z) + w2[3] * t
-        ph3 = w3[2] * (w3[0] * x + w3[1] * z) + w3[3] * t
-        s0 = w0[4] * fastmath.cos(ph0) * w0[2]
-        s1 = w1[4] * -fastmath.sin(ph1) * w1[2]
-        s2 = w2[4] * fastmath.cos(ph2) * w2[2]
-        s3 = w3[4] * -fastmath.sin(ph3) * w3[2]
-        gx = F32(0.0) + s0 * w0[0]
-        gz = F32(0.0) + s0 * w0[1]
-        gx += s1 * w1[0]
-        gz += s1 * w1[1]
-        gx += s2 * w2[0]
-        gz += s2 * w2[1]
-        gx += s3 * w3[0]
-        gz += s3 * w3[1]
-        N = normalize3((-gx, F32(1.0), -gz))
-        dx = x - ex
-        dy = y - ey
-        dz = z - ez
-        I = normalize3((dx, dy, dz))
-        T = refraction3(I, N, eta1, eta2)
-        f[_FR + i] = fresnel_reflectance(-dot3(N, I), eta1, eta2)
+        N, I, R, T, FR, under = _optics(waves, t, x, y, z, u)
+        f[_FR + i] = FR
+        f[_UNDER + i] = F32(1.0) if under else F32(0.0)
+        f[_TX + i] = T[0]
         f[_TY + i] = T[1]
-        f[_DIST + i] = length3((dx, dy, dz))
-        ra, rb, k0, k1, k2, k3 = bilinear_footprint(f[_FX + i] / screen_w + N[0] * distortion,
-                                                    v_frag + N[2] * distortion, refl_dims[0],
-                                                    refl_dims[1], refl_dims[2], refl_dims[3])
+        f[_TZ + i] = T[2]
+        f[_DIST + i] = length3((x - u[_U_EYE], y - u[_U_EYE + 1], z - u[_U_EYE + 2]))
+        up = under and T[1] > F32(0.0)
+        dirs[3 * i] = T[0] if up else R[0]
+        dirs[3 * i + 1] = T[1] if up else R[1]
+        dirs[3 * i + 2] = T[2] if up else R[2]
+        fu = f[_FX + i] / screen_w
+        ru, rv = _lookup(u, _U_MVP, x + R[0] * look, y + R[1] * look, z + R[2] * look, fu, fv)
+        ra, rb, k0, k1, k2, k3 = bilinear_footprint(ru, rv, refl_dims[0], refl_dims[1],
+                                                    refl_dims[2], refl_dims[3])
         f[_RA + i] = ra
         f[_RB + i] = rb
         k[_K0 + i] = k0
@@ -321,55 +390,77 @@ def _water_geometry(n, f, k, frag_y, screen_w, screen_h, waves, t, refl_dims, hm
 
 
 @kernel
-def _water_lookups(n, f, k, refl, hmap):
-    """Stage 2, scalar (indirect loads): the bilinear lookups.
-
-    The reflected colour goes to fields PX, PY, PZ (no longer needed), the
-    bed's height-map value to field FX.
-    """
+def _water_first_loads(n, f, k, refl, hmap):
+    """Stage 2, scalar (indirect loads): the reflection texels and the bed's height."""
     for i in range(n):
         a = f[_RA + i]
         b = f[_RB + i]
-        f[_PX + i] = bilinear_blend(refl, 0, a, b, k[_K0 + i], k[_K1 + i], k[_K2 + i], k[_K3 + i])
-        f[_PY + i] = bilinear_blend(refl, 1, a, b, k[_K0 + i], k[_K1 + i], k[_K2 + i], k[_K3 + i])
-        f[_PZ + i] = bilinear_blend(refl, 2, a, b, k[_K0 + i], k[_K1 + i], k[_K2 + i], k[_K3 + i])
-        f[_FX + i] = bilinear_blend(hmap, 0, f[_HA + i], f[_HB + i], k[_K4 + i], k[_K5 + i],
-                                    k[_K6 + i], k[_K7 + i])
+        for ch in range(4):
+            f[_MR + ch * _CHUNK + i] = bilinear_blend(refl, ch, a, b, k[_K0 + i], k[_K1 + i],
+                                                      k[_K2 + i], k[_K3 + i])
+        f[_BED + i] = bilinear_blend(hmap, 0, f[_HA + i], f[_HB + i], k[_K4 + i], k[_K5 + i],
+                                     k[_K6 + i], k[_K7 + i])
 
 
 @kernel
-def _water_colour(n, f, u):
-    """Vectorised stage 3: refracted light, the Fresnel mix and fog; RGB into rows PX, PY, PZ."""
-    level = u[6]
-    h_scale = u[8]
-    h_offset = u[9]
-    bed0, bed1, bed2 = u[10], u[11], u[12]
-    deep0, deep1, deep2 = u[13], u[14], u[15]
-    ab0, ab1, ab2 = u[16], u[17], u[18]
-    fog0, fog1, fog2 = u[19], u[20], u[21]
-    fog_density = u[22]
-    one = F32(1.0)
+def _water_refraction_footprint(n, f, k, frag_y, screen_w, screen_h, refr_dims, u):
+    """Vectorised stage 3: the refracted path and where the refraction target is read."""
+    fv = frag_y / screen_h
+    look = u[_U_LOOK]
     for i in range(n):
-        FR = f[_FR + i]
-        bed = h_offset + h_scale * f[_FX + i]
-        depth = max(level - bed, F32(0.0))
-        path = depth / max(-f[_TY + i], F32(0.05))
-        fr = one - FR
-        c0 = FR * f[_PX + i] + fr * mix(deep0, bed0, fastmath.exp(-ab0 * path))
-        c1 = FR * f[_PY + i] + fr * mix(deep1, bed1, fastmath.exp(-ab1 * path))
-        c2 = FR * f[_PZ + i] + fr * mix(deep2, bed2, fastmath.exp(-ab2 * path))
-        fog = one - fastmath.exp(-fog_density * f[_DIST + i])
-        f[_PX + i] = mix(c0, fog0, fog)
-        f[_PY + i] = mix(c1, fog1, fog)
-        f[_PZ + i] = mix(c2, fog2, fog)
+        ty = f[_TY + i]
+        path = _path(u, f[_BED + i], ty)
+        f[_PATH + i] = path
+        reach = look if f[_UNDER + i] > F32(0.5) else path
+        tu, tv = _lookup(u, _U_VP, f[_PX + i] + f[_TX + i] * reach, f[_PY + i] + ty * reach,
+                         f[_PZ + i] + f[_TZ + i] * reach, f[_FX + i] / screen_w, fv)
+        ta, tb, k0, k1, k2, k3 = bilinear_footprint(tu, tv, refr_dims[0], refr_dims[1],
+                                                    refr_dims[2], refr_dims[3])
+        f[_RA + i] = ta
+        f[_RB + i] = tb
+        k[_K0 + i] = k0
+        k[_K1 + i] = k1
+        k[_K2 + i] = k2
+        k[_K3 + i] = k3
 
 
 @kernel
-def _water_chunk(out, r, cols, n, f, k, frag_y, screen_w, screen_h, waves, t, refl, refl_dims,
-                 hmap, hmap_dims, u):
-    _water_geometry(n, f, k, frag_y, screen_w, screen_h, waves, t, refl_dims, hmap_dims, u)
-    _water_lookups(n, f, k, refl, hmap)
-    _water_colour(n, f, u)
+def _water_second_loads(n, f, k, refr):
+    """Stage 4, scalar: the refraction texels."""
+    for i in range(n):
+        a = f[_RA + i]
+        b = f[_RB + i]
+        for ch in range(4):
+            f[_BR + ch * _CHUNK + i] = bilinear_blend(refr, ch, a, b, k[_K0 + i], k[_K1 + i],
+                                                      k[_K2 + i], k[_K3 + i])
+
+
+@kernel
+def _water_colour(n, f, sky, u):
+    """Vectorised stage 5: the Fresnel mix and fog; RGB into fields PX, PY, PZ."""
+    for i in range(n):
+        mirrored = (f[_MR + i], f[_MG + i], f[_MB + i], f[_MA + i])
+        beyond = (f[_BR + i], f[_BG + i], f[_BB + i], f[_BA + i])
+        s = (sky[4 * i], sky[4 * i + 1], sky[4 * i + 2])
+        c0, c1, c2 = _mix_colour(u, f[_FR + i], f[_UNDER + i] > F32(0.5), f[_PATH + i],
+                                 mirrored, beyond, s, f[_DIST + i])
+        f[_PX + i] = c0
+        f[_PY + i] = c1
+        f[_PZ + i] = c2
+
+
+@kernel
+def _water_chunk(out, r, cols, n, f, k, dirs, sky, sky_scratch, sky_tables, frag_y, screen_w,
+                 screen_h, waves, t, refl, refl_dims, refr, refr_dims, hmap, hmap_dims, u):
+    _water_optics(n, f, k, dirs, frag_y, screen_w, screen_h, waves, t, refl_dims, hmap_dims, u)
+    _water_first_loads(n, f, k, refl, hmap)
+    _water_refraction_footprint(n, f, k, frag_y, screen_w, screen_h, refr_dims, u)
+    _water_second_loads(n, f, k, refr)
+    if u[_U_SKY] > F32(0.5):
+        aurora._shade_dirs(sky[:4 * n], dirs[:3 * n], sky_tables, sky_scratch)
+    else:
+        sky[:4 * n] = F32(0.0)
+    _water_colour(n, f, sky, u)
     for i in range(n):
         c = cols[i]
         out[r, c, 0] = f[_PX + i]
@@ -380,7 +471,8 @@ def _water_chunk(out, r, cols, n, f, k, frag_y, screen_w, screen_h, waves, t, re
 
 @parallel_kernel
 def _shade_water(out, tri_id, id_lo, setup, indices, world, waves, t, refl, rw, rh, rws, rwt,
-                 hmap, hw, hh, hws, hwt, u, stride):
+                 refr, tw, th, tws, twt, hmap, hw, hh, hws, hwt, u, stride,
+                 step_dh, step_w, rot, pa0, pb0, flags):
     height = tri_id.shape[0]
     width = tri_id.shape[1]
     n_tri = indices.shape[0]
@@ -389,10 +481,15 @@ def _shade_water(out, tri_id, id_lo, setup, indices, world, waves, t, refl, rw, 
     for j in prange(height):
         r = (j * stride) % height   # rows spread over the threads (softgl.rows)
         refl_dims = (rw, rh, rws, rwt)
+        refr_dims = (tw, th, tws, twt)
         hmap_dims = (hw, hh, hws, hwt)
+        sky_tables = aurora._tables_tuple(step_dh, step_w, rot, pa0, pb0, flags)
         y = height - r - 0.5
         f = np.empty(_N_FLOAT * _CHUNK, np.float32)
         k = np.empty(_N_INT * _CHUNK, np.int32)
+        dirs = np.empty(3 * _CHUNK, np.float32)
+        sky = np.empty(4 * _CHUNK, np.float32)
+        sky_scratch = np.empty(5 * _CHUNK + 6 * aurora.MARCH_CHUNK, np.float32)
         cols = np.empty(_CHUNK, np.int64)
         n = 0
         for c in range(width):
@@ -407,32 +504,49 @@ def _shade_water(out, tri_id, id_lo, setup, indices, world, waves, t, refl, rw, 
                 n += 1
             # one call site with plain int64 arguments: one compiled chunk kernel
             if n == _CHUNK or (n > 0 and c == width - 1):
-                _water_chunk(out, np.int64(r), cols, np.int64(n), f, k, F32(y), sw, sh, waves, t,
-                             refl, refl_dims, hmap, hmap_dims, u)
+                _water_chunk(out, np.int64(r), cols, np.int64(n), f, k, dirs, sky, sky_scratch,
+                             sky_tables, F32(y), sw, sh, waves, t, refl, refl_dims, refr,
+                             refr_dims, hmap, hmap_dims, u)
                 n = 0
 
 
-def shade_water(out, tri_id, id_base, setup, indices, world, t, reflection, height_map,
-                params: WaterParams, eye, terrain, *, method="fast"):
+def sky_inputs(sky_uniforms):
+    """The aurora's fast-kernel tables for the water's sky lookups (None: no sky)."""
+    if sky_uniforms is None:
+        sky_uniforms = aurora.AuroraUniforms(0.0, (0.0, 0.0, 0.0), (1.0, 0.0, 0.0),
+                                             (0.0, 1.0, 0.0), (0.0, 0.0, -1.0), 1.0, 1.0)
+    return aurora._frame_tables(aurora._check_uniforms(sky_uniforms))
+
+
+def shade_water(out, tri_id, id_base, setup, indices, world, t, reflection, refraction,
+                height_map, params: WaterParams, eye, terrain, *, view_proj, mirror_view_proj,
+                sky=None, method="fast"):
     """Shade the pixels of ``tri_id`` drawn by the water mesh into ``out`` (H, W, 4).
 
-    ``reflection`` is the mirrored pass's colour as a Texture2D (bilinear,
-    clamp to edge in the scene); ``height_map`` the terrain heights
-    (bilinear, clamp).  Both must filter linearly (the fast kernel's
+    ``reflection`` and ``refraction`` are the mirrored and the refraction
+    targets' colours as Texture2D (bilinear, clamp to edge; rgb
+    premultiplied, alpha the terrain's coverage); ``height_map`` the
+    terrain heights (bilinear, clamp); ``view_proj`` and
+    ``mirror_view_proj`` the camera's and the mirrored camera's matrices;
+    ``sky`` the :class:`~softgl.shaders.aurora.AuroraUniforms` of the sky
+    the rays that miss the terrain see (``ro`` the camera's eye; None: no
+    sky, black).  All textures must filter linearly (the fast kernel's
     lookups are :func:`~softgl.texture.bilinear_footprint`).
     ``method="reference"`` shades one fragment at a time through
     :func:`water_color`; ``"fast"`` (the default) runs the same arithmetic
     over each row's span of water fragments.
     """
     waves = wave_table(params)
-    u = uniform_array(params, eye, terrain)
+    u = uniform_array(params, eye, terrain, view_proj, mirror_view_proj, sky is not None)
+    tables = sky_inputs(sky)
     if method == "reference":
         _shade_water_reference(out, tri_id, int(id_base), setup, indices, world, waves, F32(t),
-                               reflection.data, height_map.data, u)
+                               reflection.data, refraction.data, height_map.data, u, *tables)
     elif method == "fast":
         refl = base_level_linear(reflection, "water: the reflection texture")
+        refr = base_level_linear(refraction, "water: the refraction texture")
         hmap = base_level_linear(height_map, "water: the height map")
         _shade_water(out, tri_id, int(id_base), setup, indices, world, waves, F32(t),
-                     *refl, *hmap, u, row_stride(tri_id.shape[0]))
+                     *refl, *refr, *hmap, u, row_stride(tri_id.shape[0]), *tables)
     else:
         raise ValueError(f"water: method must be 'fast' or 'reference', got {method!r}")
