@@ -15,6 +15,8 @@ import os
 import sys
 import time
 
+from .animate import MAX_FRAMES
+
 EXIT_USAGE = 2
 EXIT_INTERRUPTED = 130
 
@@ -44,6 +46,39 @@ def _finite(text: str) -> float:
     return v
 
 
+#: The largest float32: a time or coordinate beyond it is infinity to the shaders.
+FLT_MAX = 3.4028234663852886e38
+MAX_SEED = 2 ** 32 - 1
+FPS_RANGE = (1e-3, 1e4)
+
+
+def _time(text: str) -> float:
+    v = _finite(text)
+    if abs(v) > FLT_MAX:
+        raise argparse.ArgumentTypeError(f"time must lie in [-3.4e38, 3.4e38] (what float32 can hold), "
+                                         f"got {text!r}")
+    return v
+
+
+def _fps(text: str) -> float:
+    v = _finite(text)
+    if not FPS_RANGE[0] <= v <= FPS_RANGE[1]:
+        raise argparse.ArgumentTypeError(f"fps must lie in [{FPS_RANGE[0]:g}, {FPS_RANGE[1]:g}], got {text!r}")
+    return v
+
+
+def _whole(lo, hi, what):
+    def parse(text: str) -> int:
+        try:
+            v = int(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{what} must be a whole number, got {text!r}") from None
+        if not lo <= v <= hi:
+            raise argparse.ArgumentTypeError(f"{what} must lie in [{lo}, {hi}], got {text!r}")
+        return v
+    return parse
+
+
 def _vec3(text: str):
     try:
         parts = [float(p) for p in text.split(",")]
@@ -69,7 +104,8 @@ def _scene_args(p):
                    help="comma-separated passes to run: reflection,terrain,water,sky,snow (default all)")
     g.add_argument("--snow", choices=("fast", "reference"), default="fast",
                    help="snow kernel: splatted (fast) or the paper's per-pixel loop (reference)")
-    g.add_argument("--seed", type=int, default=7, help="seed of the generated height and normal maps")
+    g.add_argument("--seed", type=_whole(0, MAX_SEED, "seed"), default=7,
+                   help=f"seed of the generated height and normal maps, 0 to {MAX_SEED} (default 7)")
     g.add_argument("--height-map", metavar="PNG", help="your own height map (8- or 16-bit greyscale image)")
     g.add_argument("--normal-map", metavar="PNG", help="your own tangent-space normal map (RGB image)")
     g.add_argument("--terrain-resolution", type=int, default=256, metavar="N",
@@ -125,29 +161,49 @@ def cmd_render(args):
     return 0
 
 
-def cmd_animate(args):
-    from .animate import animate
+def _frame_count(args) -> int:
+    from .animate import MAX_FRAMES
 
-    scene = _make_scene(args)
     if args.frames is not None:
         frames = args.frames
     else:
-        frames = max(1, int(round(args.duration * args.fps)))
-    if args.workers is not None or args.dask is not None:
-        try:
-            from .distributed import FramesFailed, render_animation
-            written = render_animation(scene, args.out, start=args.start, frames=frames, fps=args.fps,
-                                       resume=args.resume, progress=not args.quiet,
-                                       workers=args.workers, dask_address=args.dask,
-                                       retries=args.retries)
-        except FramesFailed as exc:
-            print(f"softgl: error: {exc}", file=sys.stderr)
-            return 1
-        except ImportError as exc:
-            raise UserError(f"{exc}; install the extra: pip install 'softgl[distributed]'") from None
-    else:
-        written = animate(scene, args.out, start=args.start, frames=frames, fps=args.fps,
-                          resume=args.resume, progress=not args.quiet)
+        if args.duration <= 0:
+            raise UserError(f"--duration must be positive, got {args.duration:g}")
+        n = args.duration * args.fps
+        if not n <= MAX_FRAMES:
+            raise UserError(f"--duration {args.duration:g} at {args.fps:g} fps is {n:.3g} frames; "
+                            f"at most {MAX_FRAMES} frames per animation")
+        frames = max(1, int(round(n)))
+    # With |start| <= FLT_MAX, fps >= 0.001 and at most MAX_FRAMES frames the
+    # last frame's time (start + at most 1e9 s) cannot leave float32's range.
+    return frames
+
+
+def cmd_animate(args):
+    from .animate import VideoFailed, animate
+
+    frames = _frame_count(args)
+    scene = _make_scene(args)
+    try:
+        if args.workers is not None or args.dask is not None:
+            try:
+                from .distributed import FramesFailed, render_animation
+            except ImportError as exc:
+                raise UserError(f"{exc}; install the extra: pip install 'softgl[distributed]'") from None
+            try:
+                written = render_animation(scene, args.out, start=args.start, frames=frames, fps=args.fps,
+                                           resume=args.resume, progress=not args.quiet,
+                                           workers=args.workers, dask_address=args.dask,
+                                           retries=args.retries, overwrite=args.overwrite)
+            except FramesFailed as exc:
+                print(f"softgl: error: {exc}", file=sys.stderr)
+                return 1
+        else:
+            written = animate(scene, args.out, start=args.start, frames=frames, fps=args.fps,
+                              resume=args.resume, progress=not args.quiet, overwrite=args.overwrite)
+    except VideoFailed as exc:
+        print(f"softgl: error: {exc}", file=sys.stderr)
+        return 1
     print(written)
     return 0
 
@@ -197,7 +253,7 @@ def build_parser() -> argparse.ArgumentParser:
                               "--out frame.png\n  softgl render --passes terrain,water,sky --out "
                               "nosnow.png\n  softgl render --out frame.npy   # float32 RGBA data")
     _scene_args(r)
-    r.add_argument("--time", "-t", type=_finite, default=1.5, help="scene time in seconds (default 1.5)")
+    r.add_argument("--time", "-t", type=_time, default=1.5, help="scene time in seconds (default 1.5)")
     r.add_argument("--out", "-o", help="output file (.png, .jpg, .npy, ...); default softgl_WxH_tT.png")
     r.add_argument("--verbose", "-v", action="store_true", help="print the render time")
     r.set_defaults(func=cmd_render)
@@ -214,12 +270,18 @@ def build_parser() -> argparse.ArgumentParser:
                               "  softgl animate long.mp4 --duration 60 --dask tcp://scheduler:8786")
     a.add_argument("out", help="output folder, or a .gif / .mp4 file")
     _scene_args(a)
-    a.add_argument("--start", type=_finite, default=0.0, help="time of the first frame (default 0)")
-    a.add_argument("--fps", type=_finite, default=24.0, help="frames per second (default 24)")
+    a.add_argument("--start", type=_time, default=0.0, help="time of the first frame (default 0)")
+    a.add_argument("--fps", type=_fps, default=24.0,
+                   help=f"frames per second, {FPS_RANGE[0]:g} to {FPS_RANGE[1]:g} (default 24)")
     g = a.add_mutually_exclusive_group()
     g.add_argument("--duration", type=_finite, default=2.0, help="seconds of animation (default 2)")
-    g.add_argument("--frames", type=int, help="number of frames (instead of --duration)")
-    a.add_argument("--resume", action="store_true", help="keep frames already written and render the rest")
+    g.add_argument("--frames", type=_whole(1, MAX_FRAMES, "--frames"),
+                   help=f"number of frames, 1 to {MAX_FRAMES} (instead of --duration)")
+    r_ = a.add_mutually_exclusive_group()
+    r_.add_argument("--resume", action="store_true",
+                    help="keep the frames already written for this same animation and render the rest")
+    r_.add_argument("--overwrite", action="store_true",
+                    help="discard frames of another animation in the output and start again")
     a.add_argument("--quiet", "-q", action="store_true", help="no progress bar")
     d = a.add_mutually_exclusive_group()
     d.add_argument("--workers", type=int, metavar="N",
@@ -248,6 +310,25 @@ def build_parser() -> argparse.ArgumentParser:
     return p
 
 
+#: Bytes per pixel a frame needs, roughly: two RGBA float32 framebuffers, two
+#: visibility buffers, the returned frame, masks and the snow pass's copy.
+BYTES_PER_PIXEL = 100
+
+
+def _memory_message(args, exc) -> str:
+    size = getattr(args, "size", None)
+    detail = str(exc).strip().splitlines()[0] if str(exc).strip() else ""
+    if size:
+        need = size[0] * size[1] * BYTES_PER_PIXEL / 2 ** 20
+        return (f"out of memory rendering {size[0]}x{size[1]}: a frame of that size needs about "
+                f"{need:,.0f} MiB{' (' + detail + ')' if detail else ''}; try a smaller --size")
+    return f"out of memory{': ' + detail if detail else ''}"
+
+
+def _one_line_warning(message, category, filename, lineno, file=None, line=None):
+    return f"softgl: warning: {message}\n"
+
+
 def _terminate(signum, frame):
     # SIGTERM unwinds like Ctrl-C, so every temporary file is removed on the way out.
     raise KeyboardInterrupt
@@ -260,6 +341,9 @@ def main(argv=None) -> int:
         signal.signal(signal.SIGTERM, _terminate)
     except ValueError:  # not the main thread (e.g. called from a worker thread)
         pass
+    import warnings
+
+    warnings.formatwarning = _one_line_warning   # a warning to a user is one line too
     parser = build_parser()
     args = parser.parse_args(argv)
     if args.command is None:
@@ -267,8 +351,6 @@ def main(argv=None) -> int:
         return 0
     if getattr(args, "frames", None) is not None and args.command == "animate" and args.frames < 1:
         parser.error(f"--frames must be at least 1, got {args.frames}")
-    if args.command == "animate" and args.fps <= 0:
-        parser.error(f"--fps must be positive, got {args.fps:g}")
     if args.command == "animate" and args.workers is not None and args.workers < 1:
         parser.error(f"--workers must be at least 1, got {args.workers}")
     if args.command == "animate" and args.retries < 0:
@@ -280,6 +362,9 @@ def main(argv=None) -> int:
         return EXIT_USAGE
     except OSError as exc:
         print(f"softgl: error: {exc.strerror or exc}: {exc.filename or ''}".rstrip(": "), file=sys.stderr)
+        return EXIT_USAGE
+    except MemoryError as exc:
+        print(f"softgl: error: {_memory_message(args, exc)}", file=sys.stderr)
         return EXIT_USAGE
     except KeyboardInterrupt:
         print("softgl: interrupted; no partial file was left behind", file=sys.stderr)

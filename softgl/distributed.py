@@ -50,7 +50,7 @@ from collections import OrderedDict
 
 import numpy as np
 
-from .animate import assemble_video, frame_name, frame_ok, plan
+from .animate import assemble_video, frame_name, frame_ok, output_lock, plan, start_frames
 from .image import atomic_path, save_image, to_uint8
 
 __all__ = ["FramesFailed", "render_animation", "frames_to_render", "float_frame_name"]
@@ -265,7 +265,7 @@ def render_animation(scene, out, *, start: float = 0.0, frames: int = 48, fps: f
                      resume: bool = False, workers: int | None = None, dask_address: str | None = None,
                      client=None, progress: bool = True, retries: int = 2, shared_folder: bool = True,
                      save_float: bool = False, numba_threads: int | None = None,
-                     frame_hook=None) -> str:
+                     frame_hook=None, overwrite: bool = False) -> str:
     """Render ``frames`` frames of ``scene`` from time ``start`` at ``fps`` to ``out``, in parallel.
 
     ``out`` is a folder (PNG sequence), or a ``.gif`` / ``.mp4`` file whose
@@ -308,17 +308,30 @@ def render_animation(scene, out, *, start: float = 0.0, frames: int = 48, fps: f
     if given == 0 and not save_float and frame_hook is None:
         from .animate import animate
 
-        return animate(scene, out, start=start, frames=frames, fps=fps, resume=resume, progress=progress)
+        return animate(scene, out, start=start, frames=frames, fps=fps, resume=resume, progress=progress,
+                       overwrite=overwrite)
 
     payload, token = _scene_payload(scene)
+    with output_lock(out):
+        return _render_locked(scene, out, payload, token, times, folder, video, fps, resume, overwrite,
+                              workers, dask_address, client, progress, retries, shared_folder,
+                              save_float, numba_threads, frame_hook, given)
+
+
+def _render_locked(scene, out, payload, token, times, folder, video, fps, resume, overwrite, workers,
+                   dask_address, client, progress, retries, shared_folder, save_float, numba_threads,
+                   frame_hook, given):
+    # The frame folder is checked against this animation (and stale temporary
+    # files of a killed run removed) before any worker starts.
+    todo, log = start_frames(scene, folder, times, resume=resume, overwrite=overwrite)
+    n = len(times)
+    if save_float and resume:   # a kept PNG also needs its float data
+        todo = sorted(set(todo) | set(frames_to_render(folder, n, scene.width, scene.height,
+                                                       resume=True, save_float=True)))
     conn = None
-    if given:
+    if given and todo:
         conn = _connect(workers, dask_address, client, numba_threads)
     try:
-        os.makedirs(folder, exist_ok=True)
-        n = len(times)
-        todo = frames_to_render(folder, n, scene.width, scene.height, resume=resume,
-                                save_float=save_float)
         failures: dict[int, str] = {}
         bar = None
         if progress:
@@ -328,10 +341,10 @@ def render_animation(scene, out, *, start: float = 0.0, frames: int = 48, fps: f
         try:
             if todo and conn is None:
                 _run_here(payload, token, times, folder, todo, save_float, retries, frame_hook,
-                          failures, bar)
+                          failures, bar, log)
             elif todo:
                 _run_on_cluster(conn[0], conn[3], payload, token, times, folder, todo, scene,
-                                save_float, retries, shared_folder, frame_hook, failures, bar)
+                                save_float, retries, shared_folder, frame_hook, failures, bar, log)
         finally:
             if bar is not None:
                 bar.close()
@@ -345,18 +358,20 @@ def render_animation(scene, out, *, start: float = 0.0, frames: int = 48, fps: f
     if failures:
         raise FramesFailed(failures, folder, n)
     if video:
-        assemble_video([os.path.join(folder, frame_name(i)) for i in range(n)], out, fps)
+        assemble_video([os.path.join(folder, frame_name(i)) for i in range(n)], out, fps, folder=folder)
         shutil.rmtree(folder, ignore_errors=True)
     return out
 
 
-def _run_here(payload, token, times, folder, todo, save_float, retries, frame_hook, failures, bar):
+def _run_here(payload, token, times, folder, todo, save_float, retries, frame_hook, failures, bar,
+              log):
     """The same tasks, one after another in this process (no cluster)."""
     for i in todo:
         for _ in range(retries + 1):
             try:
                 render_one(payload, token, i, float(times[i]), folder, save_float=save_float,
                            frame_hook=frame_hook)
+                log.add(i, os.path.join(folder, frame_name(i)))
                 failures.pop(i, None)
                 break
             except Exception as exc:
@@ -366,7 +381,7 @@ def _run_here(payload, token, times, folder, todo, save_float, retries, frame_ho
 
 
 def _run_on_cluster(c, numba_threads, payload, token, times, folder, todo, scene, save_float,
-                    retries, shared_folder, frame_hook, failures, bar):
+                    retries, shared_folder, frame_hook, failures, bar, log):
     from distributed import as_completed
 
     run = uuid.uuid4().hex[:8]
@@ -396,6 +411,8 @@ def _run_on_cluster(c, numba_threads, payload, token, times, folder, todo, scene
                         failures[i] = (f"the frame was written by a worker but {folder} does not show it "
                                        f"complete here; is the folder on a filesystem all workers "
                                        f"share? (else use shared_folder=False)")
+                    else:
+                        log.add(i, os.path.join(folder, frame_name(i)))
                 except Exception as exc:
                     failures[i] = f"{type(exc).__name__}: {exc}"
             else:

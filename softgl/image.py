@@ -55,12 +55,42 @@ def to_uint8(img, *, srgb: bool = False) -> np.ndarray:
     return np.floor(x * 255.0 + 0.5).astype(np.uint8)
 
 
+def _name_max(folder) -> int:
+    try:
+        return int(os.pathconf(folder, "PC_NAME_MAX"))
+    except (OSError, ValueError, AttributeError):
+        return 255
+
+
+def sibling_name(name: str, *, prefix: str = ".", suffix: str = "", folder: str = ".",
+                 reserve: int = 0) -> str:
+    """``prefix + name + suffix``, shortened (with a digest of ``name``) to fit the folder's name limit.
+
+    ``reserve`` characters are left free for what a caller adds (a random
+    part).  A name that fits is returned as it is.
+    """
+    import hashlib
+
+    limit = _name_max(folder) - reserve
+    full = f"{prefix}{name}{suffix}"
+    if len(full.encode("utf-8", "surrogateescape")) <= limit:
+        return full
+    tag = "~" + hashlib.sha1(name.encode("utf-8", "surrogateescape")).hexdigest()[:10]
+    keep = max(0, limit - len(prefix) - len(suffix) - len(tag))
+    # Shorten by characters until the UTF-8 name fits (the limit is in bytes).
+    while keep > 0 and len(f"{prefix}{name[:keep]}{tag}{suffix}".encode("utf-8", "surrogateescape")) > limit:
+        keep -= 1
+    return f"{prefix}{name[:keep]}{tag}{suffix}"
+
+
 @contextmanager
-def atomic_path(path: str | os.PathLike):
+def atomic_path(path: str | os.PathLike, *, before_replace=None):
     """Yield a temporary path next to ``path``; rename it into place on success.
 
     On any error (or KeyboardInterrupt) the temporary file is removed and
-    ``path`` is left as it was.
+    ``path`` is left as it was.  ``before_replace(tmp)``, if given, runs
+    once the file is complete, just before the rename (to record a digest
+    of it, say).
     """
     path = os.fspath(path)
     folder = os.path.dirname(os.path.abspath(path))
@@ -69,7 +99,12 @@ def atomic_path(path: str | os.PathLike):
     if not os.access(folder, os.W_OK):
         raise ValueError(f"output folder is not writable: {folder!r}")
     base, ext = os.path.splitext(os.path.basename(path))
-    fd, tmp = tempfile.mkstemp(prefix=f".{base}.", suffix=f".partial{ext}", dir=folder)
+    # The temporary name is longer than the final one: shorten it so that a
+    # final name at the filesystem's limit is still writable (mkstemp adds
+    # 8 random characters).
+    prefix = sibling_name(base, prefix=".", suffix=".", folder=folder,
+                          reserve=8 + len(f".partial{ext}".encode("utf-8", "surrogateescape")))
+    fd, tmp = tempfile.mkstemp(prefix=prefix, suffix=f".partial{ext}", dir=folder)
     os.close(fd)
     try:
         yield tmp
@@ -78,6 +113,8 @@ def atomic_path(path: str | os.PathLike):
         umask = os.umask(0)
         os.umask(umask)
         os.chmod(tmp, 0o666 & ~umask)
+        if before_replace is not None:
+            before_replace(tmp)
         os.replace(tmp, path)
     except BaseException:
         try:
@@ -87,10 +124,10 @@ def atomic_path(path: str | os.PathLike):
         raise
 
 
-def save_image(path: str | os.PathLike, img, *, srgb: bool = False) -> str:
+def save_image(path: str | os.PathLike, img, *, srgb: bool = False, before_replace=None) -> str:
     """Write an image atomically: ``.npy`` keeps the float data, else 8-bit via Pillow.
 
-    Returns the path written.
+    Returns the path written.  ``before_replace``: see :func:`atomic_path`.
     """
     from PIL import Image
 
@@ -98,7 +135,7 @@ def save_image(path: str | os.PathLike, img, *, srgb: bool = False) -> str:
     ext = os.path.splitext(path)[1].lower()
     a = _check_image(img)
     if ext == ".npy":
-        with atomic_path(path) as tmp:
+        with atomic_path(path, before_replace=before_replace) as tmp:
             with open(tmp, "wb") as f:
                 np.save(f, np.asarray(img))
         return path
@@ -115,6 +152,6 @@ def save_image(path: str | os.PathLike, img, *, srgb: bool = False) -> str:
         if ext in (".jpg", ".jpeg", ".bmp"):
             pil = pil.convert("RGB")
     fmt = {".jpg": "JPEG", ".jpeg": "JPEG", ".tif": "TIFF", ".tiff": "TIFF"}.get(ext, ext[1:].upper())
-    with atomic_path(path) as tmp:
+    with atomic_path(path, before_replace=before_replace) as tmp:
         pil.save(tmp, format=fmt)
     return path

@@ -43,7 +43,8 @@ def test_animate_folder_gif_mp4_and_resume(tmp_path):
     r = run("animate", str(tmp_path / "frames"), *SMALL, "--frames", "3", "--fps", "6", "-q")
     assert r.returncode == 0, r.stderr
     names = sorted(os.listdir(tmp_path / "frames"))
-    assert names == ["frame_00000.png", "frame_00001.png", "frame_00002.png"]
+    assert names == [".softgl-animation.json", ".softgl-digests",
+                     "frame_00000.png", "frame_00001.png", "frame_00002.png"]
     # Resume: a corrupt frame is redone, good ones are kept untouched.
     (tmp_path / "frames" / "frame_00001.png").write_bytes(b"truncated")
     before = os.stat(tmp_path / "frames" / "frame_00000.png").st_mtime_ns
@@ -96,8 +97,19 @@ def test_help(cmd):
     (["render", "--height-map", "NOFILE.png"], "no such file"),
     (["render", "--out", "/nonexistent-dir/x.png"], "does not exist"),
     (["render", "--out", "x.xyz"], "unsupported output type"),
-    (["animate", "x.gif", "--frames", "0"], "at least 1"),
-    (["animate", "x.gif", "--fps", "-2"], "must be positive"),
+    (["animate", "x.gif", "--frames", "0"], "--frames must lie in [1, 1000000]"),
+    (["animate", "x.gif", "--fps", "-2"], "fps must lie in [0.001, 10000]"),
+    (["animate", "x.gif", "--fps", "1e-300"], "fps must lie in [0.001, 10000]"),
+    (["animate", "x.gif", "--frames", "10000000000"], "--frames must lie in [1, 1000000]"),
+    (["animate", "x.gif", "--duration", "1e300"], "at most 1000000 frames"),
+    (["animate", "x.gif", "--duration", "inf"], "finite"),
+    (["animate", "x.gif", "--duration", "-1"], "--duration must be positive"),
+    (["animate", "x", "--resume", "--overwrite"], "not allowed with argument"),
+    (["animate", "x.gif", "--start", "1e39"], "time must lie in [-3.4e38, 3.4e38]"),
+    (["render", "--time", "1e39"], "time must lie in [-3.4e38, 3.4e38]"),
+    (["render", "--time=-1e39"], "time must lie in [-3.4e38, 3.4e38]"),
+    (["render", "--seed", "99999999999999999999999"], "seed must lie in [0, 4294967295]"),
+    (["render", "--seed", "-1"], "seed must lie in [0, 4294967295]"),
     (["animate", "/nonexistent-dir/clip.mp4"], "does not exist"),
     (["frobnicate"], "invalid choice"),
 ])
@@ -107,6 +119,22 @@ def test_bad_input_gets_one_line_and_exit_2(tmp_path, args, msg):
     assert "Traceback" not in r.stderr
     assert msg in r.stderr, r.stderr
     assert os.listdir(tmp_path) == []  # nothing written, not even a partial file
+
+
+def test_out_of_memory_is_one_line_saying_what_the_request_needs(tmp_path, monkeypatch, capsys):
+    """MemoryError anywhere in a command (here: building the renderer) is a one-line error."""
+    import softgl.scenes.pipeline as pipeline
+    from softgl import cli
+
+    def no_memory(*a, **k):
+        raise MemoryError("Unable to allocate 1.00 GiB for an array with shape (8192, 8192, 4)")
+    monkeypatch.setattr(pipeline, "Renderer", no_memory)
+    code = cli.main(["render", "--size", "8192x8192", "--out", str(tmp_path / "o.png")])
+    err = capsys.readouterr().err
+    assert code == 2
+    assert err.count("\n") == 1 and "Traceback" not in err
+    assert "out of memory rendering 8192x8192" in err and "6,400 MiB" in err
+    assert os.listdir(tmp_path) == []
 
 
 def test_unreadable_height_map(tmp_path):

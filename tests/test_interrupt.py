@@ -9,7 +9,7 @@ import time
 import pytest
 from PIL import Image
 
-from softgl.animate import frame_ok
+from softgl.animate import DIGESTS_NAME, RECORD_NAME, frame_ok
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 ARGS = ["--size", "48x27", "--terrain-resolution", "24", "--water-resolution", "6", "-q"]
@@ -39,7 +39,8 @@ def _wait_for_frames(folder, n, proc, timeout=300):
 
 
 def _check_complete_only(folder):
-    names = sorted(os.listdir(folder))
+    # The animation's record (what the frames are, their digests) is kept beside them.
+    names = sorted(n for n in os.listdir(folder) if n not in (RECORD_NAME, DIGESTS_NAME))
     assert names, "no frames at all"
     assert not [n for n in names if n.startswith(".")], f"temporary files left: {names}"
     for n in names:

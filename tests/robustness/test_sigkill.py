@@ -18,7 +18,9 @@ import time
 
 import pytest
 
-from softgl.animate import frame_ok
+from softgl.animate import DIGESTS_NAME, RECORD_NAME, frame_ok
+
+RECORD = (RECORD_NAME, DIGESTS_NAME)
 
 from .common import subprocess_env
 
@@ -54,7 +56,7 @@ def _kill_after(folder, proc, more, timeout=300):
             pytest.fail("no frames appeared")
         time.sleep(0.002)
     t1 = time.time()
-    while time.time() - t1 < 1.0 and not any(n.startswith(".") for n in os.listdir(folder)):
+    while time.time() - t1 < 1.0 and not any(".partial" in n for n in os.listdir(folder)):
         pass
     os.kill(proc.pid, signal.SIGKILL)
     proc.communicate(timeout=60)
@@ -69,9 +71,10 @@ def _check_after_kill(folder):
     assert finals
     for n in finals:
         assert frame_ok(os.path.join(folder, n), W, H), f"{n} is not a complete frame"
-    for n in others:
-        assert n.startswith(".frame_") and ".partial" in n, f"unexpected file {n}"
-    return {n: os.stat(os.path.join(folder, n)).st_mtime_ns for n in finals}, others
+    for n in others:   # the animation's record, or a temporary file
+        assert n in RECORD or (n.startswith(".") and ".partial" in n), f"unexpected file {n}"
+    return {n: os.stat(os.path.join(folder, n)).st_mtime_ns for n in finals}, \
+        [n for n in others if ".partial" in n]
 
 
 def test_sigkill_leaves_only_complete_frames_and_resume_completes(tmp_path):
@@ -92,7 +95,7 @@ def test_sigkill_leaves_only_complete_frames_and_resume_completes(tmp_path):
     proc = _start(folder, "--resume")
     _, err = proc.communicate(timeout=600)
     assert proc.returncode == 0, err
-    names = sorted(os.listdir(folder))
+    names = sorted(n for n in os.listdir(folder) if n not in RECORD)
     assert names == [f"frame_{i:05d}.png" for i in range(FRAMES)], "temporary files left"
     for name in names:
         assert frame_ok(os.path.join(folder, name), W, H)
