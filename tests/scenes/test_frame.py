@@ -139,7 +139,7 @@ def test_a_moving_camera_never_uses_static_layers():
 
 
 @pytest.mark.parametrize("eye", [(0.0, 1.7, 9.0), (4.0, 0.4, -3.0), (2.0, 6.0, 2.0),
-                                 (0.0, 0.09, 4.0), (16.0, 2.0, 0.0)])
+                                 (0.0, 0.09, 4.0), (16.0, 2.0, 0.0), (0.0, -0.3, 1.0)])
 def test_leaving_out_the_underwater_terrain_keeps_the_frame(eye):
     # The renderer drops terrain triangles that lie wholly below the swell
     # where they cannot be seen; the frame must equal one that draws them
@@ -149,8 +149,36 @@ def test_leaving_out_the_underwater_terrain_keeps_the_frame(eye):
                       camera=Camera(eye=eye, target=(0.0, -0.3, -2.0)))
     culled = Renderer(scene)
     full = Renderer(scene)
-    full._terrain_triangles = lambda camera, e: {"main": full.terrain_idx,
-                                                 "mirror": full.terrain_idx}
+    full._terrain_triangles = lambda camera, e, under: {
+        "main": full.terrain_idx, "mirror": full.terrain_idx, "beyond": full.terrain_idx}
     assert culled._terrain_idx_dry.shape[0] < culled.terrain_idx.shape[0]
+    assert culled._terrain_idx_wet.shape[0] < culled.terrain_idx.shape[0]
     for t in (0.4, 1.8):
         np.testing.assert_array_equal(culled.render(t), full.render(t))
+
+
+@pytest.mark.parametrize("what", ["eye", "target"])
+def test_a_camera_drifting_by_one_ulp_gives_a_fresh_renderers_frames(what):
+    # The still-camera layers are kept only for exactly the same camera: a
+    # camera creeping by one ulp of the eye (or of the view, through the
+    # target) every frame must never reuse the previous frame's terrain.
+    base = np.array([0.0, 1.7, 9.0]) if what == "eye" else np.array([0.0, 0.5, -4.0])
+
+    def path(t):
+        v = base.copy()
+        for _ in range(int(round(t * 10))):
+            v = np.nextafter(v, np.inf)
+        eye, target = (v, (0.0, 0.5, -4.0)) if what == "eye" else ((0.0, 1.7, 9.0), v)
+        return Camera(eye=tuple(eye), target=tuple(target))
+
+    scene = ColdPlace(width=48, height=27, terrain_resolution=32, water_resolution=8,
+                      camera=path)
+    r = Renderer(scene)
+    for t in (0.0, 0.1, 0.2, 0.3):
+        np.testing.assert_array_equal(r.render(t), Renderer(scene).render(t))
+        # (a drift of the target may leave the float64 view matrix as it
+        # was, and then the kept layers are the right ones)
+        assert r._static is None or what == "target"
+    # the same camera twice does keep them
+    r.render(0.3)
+    assert r._static is not None
