@@ -35,8 +35,8 @@ def main():
     save_image(os.path.join(OUT, "frame.png"), frame[..., :3])
 
     effects = []
-    for passes in (("terrain",), ("reflection", "terrain", "water"), ("sky",),
-                   ("reflection", "terrain", "water", "sky", "snow")):
+    for passes in (("terrain",), ("reflection", "refraction", "terrain", "water", "sky"),
+                   ("sky",), ("reflection", "refraction", "terrain", "water", "sky", "snow")):
         effects.append(Renderer(ColdPlace(width=320, height=180, passes=passes)).render(t))
     save_image(os.path.join(OUT, "effects.png"), grid(effects, 2))
 
@@ -50,7 +50,20 @@ def main():
     nm_tile = np.asarray(np.tile(nm, (2, 2, 1))[:240, :320], np.float32)
     save_image(os.path.join(OUT, "normal_map.png"),
                grid([nm_tile, Renderer(flat).render(t), Renderer(bumped).render(t)], 3))
-    print(f"wrote {OUT}/frame.png, effects.png, normal_map.png")
+
+    # The paper preset next to softgl's default look, the same frame.
+    presets = [Renderer(ColdPlace(width=320, height=180, preset=p)).render(t)
+               for p in ("paper", "default")]
+    save_image(os.path.join(OUT, "presets.png"), grid(presets, 2))
+
+    # Refraction: looking down into the shallows, the lake bed through the
+    # water (left), and the same view without the refraction pass (right).
+    down = Camera(eye=(3.0, 1.6, 7.0), target=(1.0, -0.6, 3.0), fov_y=50.0)
+    views = [Renderer(ColdPlace(width=320, height=180, camera=down, passes=ps)).render(t)
+             for ps in (("reflection", "refraction", "terrain", "water", "sky"),
+                        ("reflection", "terrain", "water", "sky"))]
+    save_image(os.path.join(OUT, "refraction.png"), grid(views, 2))
+    print(f"wrote {OUT}/frame.png, effects.png, normal_map.png, presets.png, refraction.png")
 
 
 if __name__ == "__main__":
