@@ -27,7 +27,7 @@ from softgl.bench import median_ms  # noqa: E402
 from softgl.raster import VisibilityBuffer, rasterize, triangle_setup  # noqa: E402
 from softgl.scenes import ColdPlace  # noqa: E402
 from softgl.scenes.masks import id_range_mask  # noqa: E402
-from softgl.scenes.pipeline import Renderer  # noqa: E402
+from softgl.scenes.pipeline import Renderer, _aurora_uniforms  # noqa: E402
 from softgl.shaders import terrain, water  # noqa: E402
 
 
@@ -44,13 +44,14 @@ def main(argv=None):
     fi = s.frame_inputs(a.time)
     eye = fi.camera.world_basis()[0]
     eye_m = fi.mirror.world_basis()[0]
-    tidx = r._terrain_triangles(fi.camera, eye)
+    tidx = r._terrain_triangles(fi.camera, eye, fi.under)
     n_main = tidx["main"].shape[0]
 
     pos = terrain.to_clip(r.terrain_world, fi.view_proj)
     main_setup = triangle_setup(pos, tidx["main"], w, h)
     wpos, wworld = water.water_vertex(r.water_xz, fi.view_proj, fi.t, s.water)
     wsetup = triangle_setup(wpos, r.water_idx, w, h)
+    sky_u = _aurora_uniforms(fi.camera, fi.t, w / h, s.sky)
     # the mirrored view, rasterized in full and shaded where the water looks
     rx, ry = r.reflection_margin()
     needed = id_range_mask(r.vis.tri_id, n_main, n_main + r.water_idx.shape[0], rx, ry)
@@ -73,8 +74,11 @@ def main(argv=None):
             ((rvis.tri_id >= 0) & needed).sum()),
         "water": (
             lambda out, m: water.shade_water(out, r.vis.tri_id, n_main, wsetup, r.water_idx,
-                                             wworld, fi.t, r.reflection_tex, r.height_tex,
-                                             s.water, eye, s.terrain, method=m),
+                                             wworld, fi.t, r.reflection_tex, r.refraction_tex,
+                                             r.height_tex, s.water, eye, s.terrain,
+                                             view_proj=fi.view_proj,
+                                             mirror_view_proj=fi.mirror_view_proj,
+                                             sky=sky_u, method=m),
             (r.vis.tri_id >= n_main).sum()),
     }
     print(f"# fragment stages at {w}x{h}, t={a.time}, median of {a.repeat}")
