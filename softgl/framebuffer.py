@@ -20,9 +20,16 @@ RGBA32F colour texture and a depth texture, three.js's
   same pixel as in GL.  (With ``mipmaps=True`` the levels are built from
   the attachment at that moment: call it again after re-rendering, as one
   calls glGenerateMipmap.)
+
+Threads: a Framebuffer may be shared between threads.  It carries a lock
+that :func:`softgl.raster.draw`, :func:`softgl.raster.shade_fullscreen` and
+:meth:`Framebuffer.clear` hold for the whole call, so those calls on one
+framebuffer run one after another and each is applied whole.
 """
 
 from __future__ import annotations
+
+import threading
 
 import numpy as np
 
@@ -45,6 +52,7 @@ class Framebuffer:
         self.height = h
         self.color = np.zeros((h, w, 4), np.float32)
         self.depth = np.ones((h, w), np.float32) if depth else None
+        self._lock = threading.RLock()
 
     @property
     def shape(self):
@@ -60,9 +68,19 @@ class Framebuffer:
         c = np.asarray(color, dtype=np.float32).reshape(-1)
         if c.shape != (4,):
             raise ValueError(f"clear color must be 4 numbers (RGBA), got {color!r}")
-        self.color[...] = c
-        if self.depth is not None and depth is not None:
-            self.depth.fill(depth)
+        with self._lock:
+            self.color[...] = c
+            if self.depth is not None and depth is not None:
+                self.depth.fill(depth)
+
+    def __getstate__(self):
+        state = self.__dict__.copy()
+        state.pop("_lock", None)
+        return state
+
+    def __setstate__(self, state):
+        self.__dict__.update(state)
+        self._lock = threading.RLock()
 
     def read(self) -> np.ndarray:
         """The colour attachment as a (H, W, 4) float32 copy, top row first."""

@@ -68,12 +68,18 @@ def test_signal_leaves_only_complete_frames_and_resume_completes(tmp_path, sig):
 
 def test_partial_files_from_a_killed_run_are_cleaned_up(tmp_path):
     folder = tmp_path / "frames"
-    folder.mkdir()
-    (folder / ".frame_00000.abc.partial.png").write_bytes(b"\x89PNG half")
-    Image.new("RGB", (48, 27)).save(folder / "frame_00001.png")
     env = dict(os.environ)
     env["PYTHONPATH"] = os.pathsep.join(p for p in (ROOT, env.get("PYTHONPATH")) if p)
-    r = subprocess.run([sys.executable, "-m", "softgl", "animate", str(folder), "--frames", "3",
-                        *ARGS, "--resume"], env=env, capture_output=True, text=True, timeout=600)
+    cmd = [sys.executable, "-m", "softgl", "animate", str(folder), "--frames", "3", *ARGS]
+    r = subprocess.run(cmd, env=env, capture_output=True, text=True, timeout=600)
+    assert r.returncode == 0, r.stderr
+    # What a killed run leaves: a temporary file, a missing frame; and a frame
+    # that is decodable but not what was rendered (its digest does not match).
+    good = (folder / "frame_00001.png").read_bytes()
+    (folder / "frame_00000.png").unlink()
+    (folder / ".frame_00000.abc.partial.png").write_bytes(b"\x89PNG half")
+    Image.new("RGB", (48, 27)).save(folder / "frame_00001.png")
+    r = subprocess.run(cmd + ["--resume"], env=env, capture_output=True, text=True, timeout=600)
     assert r.returncode == 0, r.stderr
     assert _check_complete_only(folder) == [f"frame_{i:05d}.png" for i in range(3)]
+    assert (folder / "frame_00001.png").read_bytes() == good

@@ -58,6 +58,17 @@ Conventions (the ones in ``docs/conventions.md``, made precise here):
   ``prange`` and no shared writes: images are bit-identical for any number
   of threads.
 
+Threads: every function here may be called from several Python threads at
+once.  A :class:`VisibilityBuffer` and a
+:class:`~softgl.framebuffer.Framebuffer` each carry a lock that
+:func:`rasterize`, :func:`draw` and :func:`shade_fullscreen` hold for the
+whole call, so calls on one buffer run one after another (each sees the
+other's writes whole; the setup arrays a buffer keeps between calls are
+never shared by two calls at once), and calls on different buffers run in
+parallel.  Draws into a bare colour array (not a Framebuffer) share one
+lock.  Where Numba's threading layer is ``workqueue``, which cannot run two
+parallel loops at once, the parallel tile loop is serialised as well.
+
 Why the choices (measured, ``benchmarks/bench_raster.py``): the setup is a
 fixed-point, per-triangle pass with no allocation for unclipped triangles
 (one slot per triangle; clipped ones, rare, get their own slots); binning
@@ -90,7 +101,9 @@ Public API: :class:`VisibilityBuffer`, :func:`rasterize`,
 
 from __future__ import annotations
 
+import threading
 from collections import namedtuple
+from contextlib import nullcontext
 
 import numba
 import numpy as np
@@ -116,6 +129,11 @@ class VisibilityBuffer:
 
     ``tri_id`` (H, W) int32, -1 where nothing was drawn; ``depth`` (H, W)
     float32 window depth in [0, 1], cleared to 1.0.  Row 0 is the top row.
+
+    Safe to share between threads: :func:`rasterize` holds the buffer's
+    lock for the whole call (see the module docstring); :meth:`clear` takes
+    it too.  Reading ``tri_id`` or ``depth`` while another thread draws
+    into the buffer sees a frame in progress, as in GL.
     """
 
     def __init__(self, width: int, height: int):
@@ -128,6 +146,8 @@ class VisibilityBuffer:
         # fresh multi-megabyte array is fresh pages from the OS, and their
         # first-touch faults cost as much as the setup itself
         self._work = {}
+        # Held by every call that uses _work or writes the buffer.
+        self._lock = threading.RLock()
 
     @property
     def shape(self):
@@ -135,11 +155,39 @@ class VisibilityBuffer:
 
     def clear(self, depth: float = 1.0):
         """Forget every triangle and reset depth (GL's glClear of both)."""
-        self.tri_id.fill(-1)
-        self.depth.fill(depth)
+        with self._lock:
+            self.tri_id.fill(-1)
+            self.depth.fill(depth)
+
+    def __getstate__(self):
+        state = self.__dict__.copy()
+        state.pop("_lock", None)
+        state["_work"] = {}
+        return state
+
+    def __setstate__(self, state):
+        self.__dict__.update(state)
+        self._lock = threading.RLock()
 
     def __repr__(self):
         return f"VisibilityBuffer({self.width}, {self.height})"
+
+
+#: Serialises parallel loops where Numba's threading layer cannot run two at once.
+_PARALLEL_LOCK = threading.Lock()
+
+
+def parallel_guard():
+    """A context that serialises a ``prange`` kernel call if the threading layer requires it.
+
+    Numba's ``workqueue`` layer aborts the process when two threads launch
+    parallel loops at the same time; ``omp`` and ``tbb`` do not need this.
+    """
+    try:
+        layer = numba.threading_layer()
+    except ValueError:   # no parallel loop has run yet: the layer is not chosen
+        return _PARALLEL_LOCK
+    return _PARALLEL_LOCK if layer == "workqueue" else nullcontext()
 
 
 def _check_size(width, height):
@@ -258,13 +306,19 @@ def rasterize(vis: VisibilityBuffer, pos_clip, indices, *, cull_back=False, dept
     pos_clip, indices = _check_geometry(pos_clip, indices)
     func = _depth_func(depth_func)
     id_base = _check_id_base(id_base, indices.shape[0])
-    pieces = _prepare(pos_clip, indices, vis.width, vis.height, cull_back, work=vis._work)
-    if pieces.count:
-        raster_tiles(pieces.tile_start, pieces.tile_items, pieces.edges, pieces.bbox, pieces.zplane,
-                     pieces.ids, vis.width, vis.height, config.TILE_SIZE, pieces.ntx, func,
-                     bool(depth_write), id_base, vis.tri_id.reshape(-1), vis.depth.reshape(-1),
-                     tile_order(pieces.ntx * pieces.nty, numba.get_num_threads()))
-    return RasterStats(indices.shape[0], pieces.count, int(pieces.tile_items.shape[0]))
+    lock = getattr(vis, "_lock", None)
+    with lock if lock is not None else _PARALLEL_LOCK:
+        # The lock covers the work arrays (views into vis._work, valid until
+        # the next call) and the depth test's read-modify-write of the buffer.
+        pieces = _prepare(pos_clip, indices, vis.width, vis.height, cull_back, work=vis._work)
+        if pieces.count:
+            with parallel_guard():
+                raster_tiles(pieces.tile_start, pieces.tile_items, pieces.edges, pieces.bbox,
+                             pieces.zplane, pieces.ids, vis.width, vis.height, config.TILE_SIZE,
+                             pieces.ntx, func, bool(depth_write), id_base, vis.tri_id.reshape(-1),
+                             vis.depth.reshape(-1),
+                             tile_order(pieces.ntx * pieces.nty, numba.get_num_threads()))
+        return RasterStats(indices.shape[0], pieces.count, int(pieces.tile_items.shape[0]))
 
 
 from .interp import (  # noqa: E402  (needs _check_geometry above)

@@ -43,10 +43,19 @@ The tile loop is an ``exact_kernel`` (no fast-math): coverage and depth are
 bit-identical to :func:`softgl.raster.rasterize`'s, and blending is plain
 IEEE float32 like GL's; your fragment function keeps its own flags.
 
+Threads: :func:`draw` and :func:`shade_fullscreen` may be called from
+several threads at once.  Each holds its target's lock (a
+:class:`~softgl.framebuffer.Framebuffer`'s own; one lock shared by all
+bare colour arrays) for the whole call, so draws into one target run one
+after another, each whole, and draws into different targets in parallel.
+Everything a call works on is its own (no arrays kept between calls).
+
 Cost note: a kernel that takes a function argument is compiled for that
 function in each process (Numba cannot load it from the on-disk cache), so
 the first :func:`draw` with a new fragment function costs a compile.
 """
+
+import threading
 
 import numba
 import numpy as np
@@ -65,6 +74,14 @@ BLEND_ADDITIVE = 2
 BLENDS = {None: BLEND_NONE, "none": BLEND_NONE, "alpha": BLEND_ALPHA, "additive": BLEND_ADDITIVE}
 
 _ONE = np.float32(1.0)
+
+#: The lock of targets that have none of their own (bare arrays, other objects).
+_BARE_TARGET_LOCK = threading.RLock()
+
+
+def _target_lock(target):
+    lock = getattr(target, "_lock", None)
+    return lock if lock is not None and hasattr(lock, "__enter__") else _BARE_TARGET_LOCK
 
 
 @kernel(inline="always")
@@ -260,14 +277,15 @@ def draw(framebuffer, pos_clip, varyings, indices, fragment, uniforms=(), *, ble
         raise ValueError(f"depth attachment must be a writeable C-contiguous ({height}, {width}) "
                          "float32 array or None")
     mode = _blend_mode(blend)
-    pieces = _prepare(pos_clip, indices, width, height, cull_back)
+    pieces = _prepare(pos_clip, indices, width, height, cull_back)   # work arrays of this call only
     if not pieces.count:
         return
     setup = triangle_setup(pos_clip, indices, width, height)
-    _run_parts(_draw_tiles, pieces.tile_start, pieces.tile_items, pieces.edges, pieces.bbox,
-               pieces.zplane, pieces.ids, width, height, config.TILE_SIZE, pieces.ntx, setup,
-               indices, varyings, fragment, uniforms, use_depth, func, bool(depth_write), mode,
-               color, depth)
+    with _target_lock(framebuffer):
+        _run_parts(_draw_tiles, pieces.tile_start, pieces.tile_items, pieces.edges, pieces.bbox,
+                   pieces.zplane, pieces.ids, width, height, config.TILE_SIZE, pieces.ntx, setup,
+                   indices, varyings, fragment, uniforms, use_depth, func, bool(depth_write), mode,
+                   color, depth)
 
 
 def shade_fullscreen(target, fragment, uniforms=(), *, blend=None):
@@ -279,4 +297,6 @@ def shade_fullscreen(target, fragment, uniforms=(), *, blend=None):
     """
     color = _color_target(target)
     _check_fragment(fragment)
-    _run_parts(_fullscreen_rows, fragment, uniforms, _blend_mode(blend), color)
+    mode = _blend_mode(blend)
+    with _target_lock(target):
+        _run_parts(_fullscreen_rows, fragment, uniforms, mode, color)
