@@ -20,7 +20,11 @@ package (:mod:`softgl._cache`), so an edit anywhere recompiles every kernel.
 from numba import njit
 
 from . import config
-from ._cache import keyed
+from ._cache import ensure_usable_cache_dir, keyed
+
+# Before any kernel is defined: an unusable NUMBA_CACHE_DIR moves to a
+# temporary folder (with a warning) instead of into the package.
+ensure_usable_cache_dir()
 
 _COMMON = dict(cache=True, nogil=True, error_model="numpy", fastmath=set(config.FASTMATH))
 

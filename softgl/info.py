@@ -23,19 +23,19 @@ def _package_dir() -> pathlib.Path:
 
 def cached_files() -> list[pathlib.Path]:
     """softgl's kernel cache files (``*.nbi`` index and ``*.nbc`` code)."""
+    from ._cache import cache_files_in
+
     root = cache_dir()
     files = []
     if root is None:
         for d in _package_dir().rglob("__pycache__"):
             files += [p for p in d.iterdir() if p.suffix in (".nbi", ".nbc")]
-    elif root.exists():
-        for p in root.rglob("*"):
-            if p.suffix in (".nbi", ".nbc") and "softgl" in str(p.relative_to(root)):
-                files.append(p)
-    return sorted(files)
+        return sorted(files)
+    return cache_files_in(root)
 
 
 def clear_cache() -> int:
+    """Remove every kernel cache file of this softgl (and nothing else); return how many."""
     n = 0
     for p in cached_files():
         try:
@@ -71,9 +71,16 @@ def info_lines() -> list[str]:
     lines.append(f"vector width: {VECTOR_WIDTH}")
     lines.append(f"threads: {numba.get_num_threads()} (NUMBA_NUM_THREADS={nconfig.NUMBA_NUM_THREADS}, "
                  f"layer {nconfig.THREADING_LAYER})")
+    from . import _jit  # noqa: F401  (an unusable cache folder is replaced first)
+
     root = cache_dir()
     files = cached_files()
-    size = sum(p.stat().st_size for p in files)
+    size = 0
+    for p in files:
+        try:
+            size += p.stat().st_size
+        except OSError:
+            pass
     where = str(root) if root is not None else f"__pycache__ folders under {_package_dir()}"
     from ._cache import has_fresh_entries, package_key
     from .shaders import aurora
