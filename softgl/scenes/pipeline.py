@@ -7,27 +7,28 @@ allocated but the returned image).  :meth:`Renderer.render` runs:
 0. **coverage**: terrain and water rasterized into the main visibility
    buffer (terrain ids first, water after);
 1. **reflection** (needs ``water``): the terrain with the mirrored camera
-   (its oblique near plane lies in the water plane, so only what is above
-   the water is drawn) into the reflection framebuffer, then the aurora sky
-   along the mirrored rays where no terrain was drawn -- both shaded only
-   where some water pixel can sample them (the water's pixels dilated by
-   the largest ripple offset, :meth:`Renderer.reflection_margin`), which
-   leaves every sampled texel exactly as a full render would;
-2. **main**: the terrain shaded, the water shaded (sampling the reflection
-   framebuffer's colour as a texture), the sky shaded only where nothing
-   covers it;
-3. **snow**: the paper's post-process over the main framebuffer's colour.
+   (its oblique near plane lies in the water plane and keeps the eye's side)
+   into the reflection framebuffer, alpha the coverage;
+2. **refraction** (needs ``water``): the terrain beyond the water (the lake
+   bed from an eye above it) with the camera's near plane in the water
+   plane, into the refraction framebuffer, alpha the coverage.  Both are
+   shaded only where some water pixel can read them (the water's pixels
+   dilated by the largest lookup offset, :meth:`Renderer.reflection_margin`),
+   which leaves every texel read exactly as a full render would;
+3. **main**: the terrain shaded, the water shaded (reading both targets
+   along its reflected and refracted rays, and the aurora along the rays
+   that miss the terrain), the sky shaded only where nothing covers it;
+4. **snow**: the paper's post-process over the main framebuffer's colour.
 
 Each pass can be switched off through ``ColdPlace.passes``.
 
-With the sky on, every pixel a pass's target is read at gets written, so
-the colour targets are not cleared.  With a still camera (the same view as
-the previous frame) the terrain, which does not change with time, is not
-rasterized or shaded again: from the second such frame on its coverage and
-colours (the mirrored view's in full) are kept and copied in where the frame
-needs them (:meth:`Renderer._static_layers`), which gives the same bits as
-rendering them afresh, since every kernel's pixels are independent of which
-other pixels it shades (``softgl.config.FASTMATH``).
+With the sky on, every pixel of the main target gets written, so it is not
+cleared.  With a still camera (the same view as the previous frame) the
+main view's terrain, which does not change with time, is not rasterized or
+shaded again: from the second such frame on its coverage and colours are
+kept and copied in (:meth:`Renderer._static_layers`), which gives the same
+bits as rendering them afresh, since every kernel's pixels are independent
+of which other pixels it shades (``softgl.config.FASTMATH``).
 """
 
 from __future__ import annotations

@@ -1,11 +1,18 @@
-"""The aurora skybox: a port of ``glsl/aurora.frag`` (the paper's §5).
+"""The aurora skybox: a port of ``glsl/aurora.frag`` and ``glsl/sky.glsl`` (the paper's §5).
 
 A full-screen fragment stage.  For a view ray (ro, rd) it ray-marches 20
 steps with the paper's step ``pt = ((0.8 + i^1.4 * 0.002) - ro.y) / (rd.y * 2
-+ 0.4)``, samples a 2-D triangle-wave noise at ``bpos.zx``, colours each
-sample by its step index, averages (``avgCol = mix(avgCol, col2, 0.5)``) and
-accumulates with the weight ``exp2(-i * 0.065 - 2.5) * smoothstep(0, 5, i)``;
-the result is composited over a dark blue gradient above the horizon.
++ 0.4)``, samples ``triNoise2d(bpos.zx, 0.06)``, colours each sample by its
+step index, averages (``avgCol = mix(avgCol, col2, 0.5)``) and accumulates
+with the weight ``exp2(-i * 0.065 - 2.5) * smoothstep(0, 5, i)``; the result
+is composited by its own alpha over a dark blue background above the horizon.
+
+``triNoise2d`` is the triangle noise of the "Auroras" shader (nimitz, 2017),
+whose march the paper's listing reproduces (the paper prints only the
+call): its formula and constants, written anew.  What the paper does not
+print is softgl's and switchable (:class:`AuroraStyle`): the gain, the
+smoothstep composite, the horizon fade, the gradient and the violet band;
+:data:`PAPER_STYLE` turns them all off.
 
 Scene scale: the march's layer is at y = 0.8 "sky units" and the paper's
 formula wants the ray origin well below it, while softgl's scene has its
@@ -16,13 +23,14 @@ little (parallax of a far layer).  Keep the camera below about 30 units.
 
 Public API
 ----------
-``AuroraUniforms``  the camera and time, the same values the GLSL gets
-                    (``gl_uniforms(width, height)`` gives its uniform dict).
+``AuroraStyle``     softgl's additions to the paper's sky, as switches.
+``AuroraUniforms``  the camera, time and style, the same values the GLSL
+                    gets (``gl_uniforms(width, height)`` gives its uniform dict).
 ``shade_sky(out, mask, uniforms)``  write the sky into ``out`` where ``mask``.
 ``render_sky(width, height, uniforms)``  the whole screen, (H, W, 4) float32.
-``sky_color(rd, uniforms)``  one direction, from Python or from a kernel
-                    (e.g. the reflection pass looking along a mirrored ray).
-``sky_colors(dirs, uniforms)``  many directions at once, fast kernel.
+``sky_color(rd, uniforms)``  one direction, from Python or from a kernel.
+``sky_colors(dirs, uniforms)``  many directions at once, fast kernel (the
+                    water's reflected and refracted rays use its span form).
 ``warm_up()``       compile or load every kernel before the first frame.
 
 Two kernels compute the same image:
@@ -31,37 +39,22 @@ Two kernels compute the same image:
   loops and built-ins (C library calls) as written, in float64;
 * the **fast** kernel (the default) is float32 and restructured so that LLVM
   vectorises it (DESIGN.md §6): the pixel loop is innermost over contiguous
-  row spans, everything that depends only on the step or octave index and
-  the uniforms is a per-frame table, the five octaves are unrolled, the
-  avgCol recurrence is folded into per-step weights, the divide by
+  row spans, everything that depends only on the step index, the time and
+  the uniforms is a per-frame table (the step heights, the folded weights,
+  the displacement's turn), the five octaves are unrolled, the avgCol
+  recurrence is folded into per-step weights, the divide by
   ``rd.y * 2 + 0.4`` is done once per pixel, and rows are cut to the part
-  above the horizon before the march.
+  above the horizon before the march.  The noise's per-point turn
+  (``rot(p.x * 0.06)``) and its ``pow(rz * 29, 1.3)`` are the inline
+  polynomials of :mod:`softgl.glsl.fastmath`, so the loops vectorise with
+  no libm calls left (``test_the_march_loop_is_vectorised`` checks the
+  assembly).
 
 Both agree with llvmpipe running the GLSL far within the project's image
-thresholds (mean abs error about 4e-8, PSNR above 130 dB at 160x90);
-``tests/shaders/test_aurora.py`` prints the figures.  Two places where the
-fast kernel computes the GLSL differently, exactly in real arithmetic:
-``pow(x, 1.5)`` is ``x * sqrt(x)`` and ``floor(x + 0.5)`` in ``tri`` is
-``rint(x)`` (they differ only at half-integers, where ``tri`` is 0.5 either
-way).  With the exponent 1.5 no polynomial from :mod:`softgl.glsl.fastmath`
-is needed: every other transcendental of the GLSL (``pow(i, 1.4)``,
-``exp2``, ``sin`` of the step colours, ``cos``/``sin`` of the octave turns)
-depends only on the step or octave index and the time, so it is in the
-tables.  The loops vectorise with no libm calls left (LLVM's loop-vectorize
-remarks: width 8 on every span loop; ``test_the_march_loop_is_vectorised``
-checks the assembly).
-
-Speed (``python benchmarks/bench_aurora.py``, 1280x720, 2 cores, about 2/3
-of the screen sky): the fast kernel takes 30 ms with the 512-bit vectors
-softgl picks on AVX-512 CPUs (about 1.5x that with 256-bit ones), the
-reference kernel 1.7 s and llvmpipe 181 ms.  The march loop runs two
-steps per loop body (two independent noise chains for the out-of-order
-core: 5-8% faster than one); four spilled registers and gained nothing,
-and planar accumulators (no lane shuffles) gained about 3%, so the loop is
-bound by its arithmetic, mostly the triangle waves' roundings.
-Compiling the fast kernel takes about 5 s once; later processes load it
-from Numba's cache in about 0.3 s (:func:`warm_up` does either ahead of
-the first frame).
+thresholds (mean abs error about 3e-8, max error under 5e-6 at 160x90);
+``tests/shaders/test_aurora.py`` prints the figures.  The march loop runs
+two steps per loop body (two independent noise chains for the out-of-order
+core).  Timings are in ``benchmarks/README.md`` (``bench_aurora.py``).
 """
 
 from collections import namedtuple

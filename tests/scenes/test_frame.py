@@ -7,6 +7,9 @@ from softgl.camera import Camera
 from softgl.scenes import PASSES, ColdPlace
 from softgl.scenes.pipeline import Renderer, render_frame
 from softgl.reference.scene import GLColdPlace
+from softgl.shaders.aurora import DEFAULT_STYLE, PAPER_STYLE, AuroraStyle
+from softgl.shaders.terrain import TerrainShading
+from softgl.shaders.water import WaterParams
 from tests.conftest import image_report
 
 MAE_MAX = 1.0 / 255.0
@@ -77,13 +80,25 @@ def test_time_drives_the_frame():
     (dict(terrain_resolution=1), "terrain_resolution"),
     (dict(seed=-1), "seed"),
     (dict(camera=42), "camera must be"),
+    (dict(preset="photoreal"), "preset must be one of"),
+    (dict(snow_intensity=float("nan")), r"snow_intensity must be finite and in \[0, 10000\]"),
+    (dict(water=WaterParams(eta2=0.0)), r"water.eta2 must be finite and in \(0, 100\]"),
+    (dict(water=WaterParams(eta1=-1.0)), r"water.eta1"),
+    (dict(water=WaterParams(max_offset=float("inf"))), r"water.max_offset"),
+    (dict(water=WaterParams(level=1e39)), r"water.level"),
+    (dict(water=WaterParams(amplitudes=(0.0, 0.0, float("nan"), 0.0))), r"water.amplitudes"),
+    (dict(shading=TerrainShading(light_position=(0.0, float("inf"), 0.0))),
+     r"shading.light_position"),
+    (dict(shading=TerrainShading(bump=2.0)), r"shading.bump"),
+    (dict(sky=AuroraStyle(gain=float("nan"))), "aurora gain"),
+    (dict(water=(1, 2)), "water must be a softgl WaterParams"),
 ])
 def test_bad_scene_options_are_rejected(kw, msg):
     with pytest.raises(ValueError, match=msg):
         ColdPlace(**kw)
 
 
-@pytest.mark.parametrize("t", [float("nan"), float("inf"), "soon"])
+@pytest.mark.parametrize("t", [float("nan"), float("inf"), "soon", 1e39, -2e6])
 def test_bad_times_are_rejected(t):
     r = Renderer(ColdPlace(width=16, height=9, terrain_resolution=8, water_resolution=4))
     with pytest.raises(ValueError, match="time must be"):
@@ -182,3 +197,29 @@ def test_a_camera_drifting_by_one_ulp_gives_a_fresh_renderers_frames(what):
     # the same camera twice does keep them
     r.render(0.3)
     assert r._static is not None
+
+
+def test_presets_choose_the_parameters_and_explicit_ones_win():
+    paper = ColdPlace(width=16, height=9, preset="paper")
+    assert paper.shading.fog_density == 0.0 and paper.water.fog_density == 0.0
+    assert paper.sky == PAPER_STYLE and paper.sky.gain == 1.0 and not paper.sky.soft
+    default = ColdPlace(width=16, height=9)
+    assert default.sky == DEFAULT_STYLE and default.shading == TerrainShading()
+    own = ColdPlace(width=16, height=9, preset="paper", water=WaterParams(fog_density=0.5))
+    assert own.water.fog_density == 0.5 and own.shading.fog_density == 0.0
+    # the two looks differ where the paper is silent: fog and sky
+    kw = dict(width=48, height=27, terrain_resolution=32, water_resolution=8)
+    a = Renderer(ColdPlace(preset="paper", **kw)).render(1.0)
+    b = Renderer(ColdPlace(**kw)).render(1.0)
+    assert np.abs(a - b).mean() > 1e-3
+
+
+@pytest.mark.gl
+def test_paper_preset_matches_the_glsl_pipeline(gl):
+    scene = ColdPlace(width=160, height=90, terrain_resolution=128, preset="paper")
+    ours = Renderer(scene).render(2.0)
+    ref = GLColdPlace(gl, scene)
+    theirs = ref.render(2.0)
+    ref.release()
+    mae, _, psnr = image_report("paper preset frame", ours[..., :3], theirs[..., :3])
+    assert mae <= 1 / 255 and psnr >= 40.0
