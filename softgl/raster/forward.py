@@ -241,6 +241,26 @@ def _check_fragment(fragment):
         raise ValueError(f"fragment must be a Numba-compiled function (@numba.njit), got {kind}")
 
 
+def _check_returns_rgba(fragment, argtypes, what):
+    """Compile ``fragment`` for ``argtypes`` and check it returns 4 numbers (r, g, b, a).
+
+    A tuple of another length would be read past its end by the blend
+    (garbage alpha, silently, without bounds checks).
+    """
+    from numba import types
+
+    try:
+        fragment.compile(argtypes)
+        rt = fragment.overloads[argtypes].signature.return_type
+    except Exception:   # typing errors surface as before, when the kernel compiles
+        return
+    ok = isinstance(rt, types.BaseTuple) and len(rt) == 4 and all(
+        isinstance(t, (types.Number, types.Boolean)) for t in rt)
+    if not ok:
+        raise ValueError(f"{what} must return (r, g, b, a), a tuple of 4 numbers; "
+                         f"{getattr(fragment, '__name__', 'it')} returns {rt}")
+
+
 def draw(framebuffer, pos_clip, varyings, indices, fragment, uniforms=(), *, blend=None,
          depth_test=True, depth_func="less", depth_write=True, cull_back=False):
     """Draw an indexed triangle mesh with a fragment function (forward shading).
@@ -277,6 +297,8 @@ def draw(framebuffer, pos_clip, varyings, indices, fragment, uniforms=(), *, ble
         raise ValueError(f"depth attachment must be a writeable C-contiguous ({height}, {width}) "
                          "float32 array or None")
     mode = _blend_mode(blend)
+    _check_returns_rgba(fragment, (numba.float32[::1], numba.float32, numba.float32,
+                                   numba.typeof(uniforms)), "fragment(v, x, y, uniforms)")
     pieces = _prepare(pos_clip, indices, width, height, cull_back)   # work arrays of this call only
     if not pieces.count:
         return
@@ -298,5 +320,7 @@ def shade_fullscreen(target, fragment, uniforms=(), *, blend=None):
     color = _color_target(target)
     _check_fragment(fragment)
     mode = _blend_mode(blend)
+    _check_returns_rgba(fragment, (numba.float32, numba.float32, numba.typeof(uniforms)),
+                        "fragment(x, y, uniforms)")
     with _target_lock(target):
         _run_parts(_fullscreen_rows, fragment, uniforms, mode, color)
