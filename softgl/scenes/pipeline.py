@@ -24,9 +24,10 @@ Each pass can be switched off through ``ColdPlace.passes``.
 
 With the sky on, every pixel of the main target gets written, so it is not
 cleared.  With a still camera (the same view as the previous frame) the
-main view's terrain, which does not change with time, is not rasterized or
-shaded again: from the second such frame on its coverage and colours are
-kept and copied in (:meth:`Renderer._static_layers`), which gives the same
+terrain, which does not change with time, is not rasterized or shaded
+again: from the second such frame on the main view's coverage and colours
+and the two targets (in full) are kept and copied in
+(:meth:`Renderer._static_layers`), which gives the same
 bits as rendering them afresh, since every kernel's pixels are independent
 of which other pixels it shades (``softgl.config.FASTMATH``).
 """
@@ -49,7 +50,7 @@ from .masks import copy_where_ids, id_range_mask, stencil_clear
 
 CLEAR = (0.0, 0.0, 0.0, 1.0)
 
-_StaticLayers = namedtuple("_StaticLayers", "tri_id depth color")
+_StaticLayers = namedtuple("_StaticLayers", "tri_id depth color mirror beyond")
 
 
 def _aurora_uniforms(cam, t, aspect, style):
@@ -170,20 +171,24 @@ class Renderer:
         shift = abs(float(s.water.max_offset))
         return int(np.ceil(shift * s.width)) + 2, int(np.ceil(shift * s.height)) + 2
 
-    def _static_layers(self, fi, eye):
-        """The main view's terrain coverage and colours, kept while the camera stands still.
+    def _static_layers(self, fi, eye, eye_m):
+        """The terrain's coverage and colours, kept while the camera stands still.
 
         Nothing of the terrain depends on time: with the same camera as the
-        previous frame, its visibility buffer and shaded colours are those
-        of the previous frame.  From the second frame of a still camera on,
-        they are rendered once and copied in; any other frame returns None
-        and renders them afresh.  (The reflection and refraction targets,
-        shaded only where the water reads them, are rendered every frame.)
+        previous frame (and so the same mirrored and refraction views), the
+        main view's visibility buffer and shaded colours, and the reflection
+        and refraction targets, are those of the previous frame.  From the
+        second frame of a still camera on, they are rendered once (the two
+        targets in full, unmasked) and copied in; any other frame returns
+        None and renders them afresh.
         """
-        if "terrain" not in self.scene.passes:
+        passes = self.scene.passes
+        if "terrain" not in passes:
             return None
         key = (np.asarray(fi.view_proj, np.float64).tobytes(),
-               tuple(float(x) for x in eye))
+               np.asarray(fi.mirror_view_proj, np.float64).tobytes(),
+               np.asarray(fi.refraction_view_proj, np.float64).tobytes(),
+               tuple(float(x) for x in eye), tuple(float(x) for x in eye_m))
         last, self._last_camera = self._last_camera, key
         if key != last:
             self._static = None
@@ -196,16 +201,29 @@ class Renderer:
         fb.clear(CLEAR, depth=None)
         geo = self._terrain(vis, fi.view_proj, "main")
         self._shade_terrain(fb, vis, geo, eye)
-        self._static = _StaticLayers(vis.tri_id, vis.depth, fb.color)
+        targets = []
+        for name, vp, which, e in (("reflection", fi.mirror_view_proj, "mirror", eye_m),
+                                   ("refraction", fi.refraction_view_proj, "beyond", eye)):
+            if "water" not in passes or name not in passes:
+                targets.append(None)
+                continue
+            tfb = Framebuffer(w, h, depth=False)       # zeros: alpha 0 where no terrain
+            tvis = VisibilityBuffer(w, h)
+            self._shade_terrain(tfb, tvis, self._terrain(tvis, vp, which), e)
+            targets.append(tfb.color)
+        self._static = _StaticLayers(vis.tri_id, vis.depth, fb.color, *targets)
         return self._static
 
-    def _beside_water(self, fb, vis, view_proj, which, eye, needed, on):
+    def _beside_water(self, fb, vis, view_proj, which, eye, needed, on, kept):
         """One of the water's input targets: the terrain of one view where ``needed``.
 
         Rgb premultiplied by coverage, alpha the coverage (0 where no terrain
         was drawn), so the water blends what it reads there with the sky or
-        the deep water.
+        the deep water.  ``kept``: the still camera's full render of it.
         """
+        if on and kept is not None:
+            np.copyto(fb.color, kept)
+            return
         fb.color.fill(0.0)
         if not on or "terrain" not in self.scene.passes:
             return
@@ -242,7 +260,7 @@ class Renderer:
         eye_m = fi.mirror.world_basis()[0]
         self._tidx = self._terrain_triangles(fi.camera, eye, fi.under)
         n_terrain = self._tidx["main"].shape[0]
-        static = self._static_layers(fi, eye)
+        static = self._static_layers(fi, eye, eye_m)
 
         # Main-pass coverage first: terrain then water into one visibility
         # buffer.  The water's pixels tell the other passes where it reads.
@@ -268,10 +286,12 @@ class Renderer:
             needed = id_range_mask(vis.tri_id, n_terrain, n_terrain + n_water, rx, ry,
                                    work=self._mask_work)
         self._beside_water(self.reflection, self.vis_reflection, fi.mirror_view_proj, "mirror",
-                           eye_m, needed, needed is not None and "reflection" in passes)
+                           eye_m, needed, needed is not None and "reflection" in passes,
+                           None if static is None else static.mirror)
         t2 = clock()
         self._beside_water(self.refraction, self.vis_refraction, fi.refraction_view_proj,
-                           "beyond", eye, needed, needed is not None and "refraction" in passes)
+                           "beyond", eye, needed, needed is not None and "refraction" in passes,
+                           None if static is None else static.beyond)
         t3 = clock()
 
         # 2. The main pass's shading: terrain, water (reading both targets),
