@@ -119,11 +119,11 @@ _moved = []   # the warning about a failed cache write is printed once per proce
 
 def _guard(dispatcher):
     """Make a cached dispatcher repair its entry instead of failing: see :func:`keyed`."""
-    cache = getattr(dispatcher, "_cache", None)
-    cache_file = getattr(cache, "_cache_file", None)
-    if cache_file is None or getattr(cache, "_softgl_guarded", False):
+    numba_cache = getattr(dispatcher, "_cache", None)
+    cache_file = getattr(numba_cache, "_cache_file", None)
+    if cache_file is None or getattr(numba_cache, "_softgl_guarded", False):
         return
-    load, save = cache.load_overload, cache.save_overload
+    load, save = numba_cache.load_overload, numba_cache.save_overload
 
     def load_overload(sig, target_context):
         try:
@@ -140,17 +140,17 @@ def _guard(dispatcher):
                 _moved.append(1)
                 _warn(f"cannot write the kernel cache in {cache_file._cache_path} "
                       f"({exc.strerror or exc}); kernels are compiled in memory this run")
-            cache.disable()
+            numba_cache.disable()
         except Exception as exc:   # the index is corrupt: drop the entry, then save afresh
             _discard(cache_file, f"{type(exc).__name__}")
             try:
                 return save(sig, data)
             except Exception:
-                cache.disable()
+                numba_cache.disable()
 
-    cache.load_overload = load_overload
-    cache.save_overload = save_overload
-    cache._softgl_guarded = True
+    numba_cache.load_overload = load_overload
+    numba_cache.save_overload = save_overload
+    numba_cache._softgl_guarded = True
 
 
 @functools.lru_cache(maxsize=None)
@@ -182,8 +182,8 @@ def keyed(dispatcher):
     """
     from numba.core import config as nconfig
 
-    cache = getattr(dispatcher, "_cache", None)
-    cache_file = getattr(cache, "_cache_file", None)
+    numba_cache = getattr(dispatcher, "_cache", None)
+    cache_file = getattr(numba_cache, "_cache_file", None)
     if cache_file is not None and nconfig.CACHE_DIR:
         root = os.path.abspath(nconfig.CACHE_DIR)
         if not os.path.abspath(cache_file._cache_path).startswith(root + os.sep):

@@ -335,15 +335,24 @@ def _terminate(signum, frame):
 
 
 def main(argv=None) -> int:
+    import warnings
+
+    # A warning to a user is one line too; restored afterwards, for callers in-process.
+    old = warnings.formatwarning
+    warnings.formatwarning = _one_line_warning
+    try:
+        return _main(argv)
+    finally:
+        warnings.formatwarning = old
+
+
+def _main(argv) -> int:
     import signal
 
     try:
         signal.signal(signal.SIGTERM, _terminate)
     except ValueError:  # not the main thread (e.g. called from a worker thread)
         pass
-    import warnings
-
-    warnings.formatwarning = _one_line_warning   # a warning to a user is one line too
     parser = build_parser()
     args = parser.parse_args(argv)
     if args.command is None:
