@@ -5,8 +5,8 @@ the uniforms built from the same :class:`~softgl.scenes.cold_place.FrameInputs`:
 
 1. reflection FBO: terrain with the mirrored camera, cleared to (0, 0, 0, 0)
    so alpha is the terrain's coverage;
-2. refraction FBO: terrain with the camera's near plane in the water,
-   keeping the far side (the lake bed), cleared the same way;
+2. refraction FBO: terrain with the camera's near plane at the swell's
+   crests, keeping the far side (the lake bed), cleared the same way;
 3. main FBO: terrain, water (reading both FBOs' colours, and the aurora
    along the rays that miss the terrain), sky;
 4. snow: a full-screen pass over the main FBO's colour texture.

@@ -140,7 +140,7 @@ class FrameInputs(NamedTuple):
     mirror: Camera              # the camera reflected in the water's rest plane
     view_proj: np.ndarray       # (4, 4) float64, world -> clip
     mirror_view_proj: np.ndarray
-    refraction_view_proj: np.ndarray   # the camera, near plane in the water, far side kept
+    refraction_view_proj: np.ndarray   # the camera, near plane at the swell's bound, far side kept
     under: bool                 # the eye is below the water's rest plane
 
 
@@ -234,7 +234,11 @@ class ColdPlace:
         level = float(self.water.level)
         under = bool(float(cam.eye[1]) < level)
         mirror = cam.mirrored(level)
-        beyond = cam.clipped(level, keep_above=under)
+        # The refraction view keeps what lies beyond the water, up to the
+        # swell's crests (a shallow bed just above the rest plane is still
+        # seen through a crest), from below down to its troughs.
+        bound = float(np.abs(np.asarray(self.water.amplitudes, np.float64)).sum())
+        beyond = cam.clipped(level - bound if under else level + bound, keep_above=under)
         return FrameInputs(t, self.width, self.height, cam, mirror,
                            cam.view_projection(aspect), mirror.view_projection(aspect),
                            beyond.view_projection(aspect), under)

@@ -10,8 +10,8 @@ allocated but the returned image).  :meth:`Renderer.render` runs:
    (its oblique near plane lies in the water plane and keeps the eye's side)
    into the reflection framebuffer, alpha the coverage;
 2. **refraction** (needs ``water``): the terrain beyond the water (the lake
-   bed from an eye above it) with the camera's near plane in the water
-   plane, into the refraction framebuffer, alpha the coverage.  Both are
+   bed from an eye above it) with the camera's near plane at the swell's
+   crests (troughs from below), into the refraction framebuffer, alpha the coverage.  Both are
    shaded only where some water pixel can read them (the water's pixels
    dilated by the largest lookup offset, :meth:`Renderer.reflection_margin`),
    which leaves every texel read exactly as a full render would;
@@ -122,8 +122,9 @@ class Renderer:
 
         The mirrored view shows the eye's side of the water and the
         refraction view the far side; their oblique near planes lie in the
-        plane y = level, so a triangle wholly on the other side (beyond
-        the swell's bound A) is clipped whole and can be left out.  For
+        plane y = level (the refraction view's at level + A, or level - A
+        from below, A the swell's bound), so a triangle wholly on the other
+        side beyond A is clipped whole and can be left out.  For
         the main view, a triangle wholly below ``level - A`` can never be
         seen from an eye above ``level + A`` over the terrain square (which
         the water grid covers): every ray to it crosses the water surface

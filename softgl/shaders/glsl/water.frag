@@ -15,7 +15,7 @@
 //   from the fragment's own pixel.
 // * Refracted light, along T (eq. 2): the refraction target (the terrain on
 //   the far side of the water, the lake bed seen from above, drawn by the
-//   camera with its near plane in the water plane) read where T meets the
+//   camera with its near plane at the swell's crests) read where T meets the
 //   bed: P + T * path projected by the camera, path the refracted ray's
 //   length down to the bed (the bed's depth under P from the height map over
 //   -T.y); the bed's colour is absorbed along that path towards the deep
