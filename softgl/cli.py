@@ -15,6 +15,7 @@ import os
 import sys
 import time
 
+from . import config
 from .animate import MAX_FRAMES
 
 EXIT_USAGE = 2
@@ -48,15 +49,16 @@ def _finite(text: str) -> float:
 
 #: The largest float32: a time or coordinate beyond it is infinity to the shaders.
 FLT_MAX = 3.4028234663852886e38
+MAX_TIME = config.MAX_TIME
 MAX_SEED = 2 ** 32 - 1
 FPS_RANGE = (1e-3, 1e4)
 
 
 def _time(text: str) -> float:
     v = _finite(text)
-    if abs(v) > FLT_MAX:
-        raise argparse.ArgumentTypeError(f"time must lie in [-3.4e38, 3.4e38] (what float32 can hold), "
-                                         f"got {text!r}")
+    if abs(v) > MAX_TIME:
+        raise argparse.ArgumentTypeError(f"time must lie in [-{MAX_TIME:g}, {MAX_TIME:g}] seconds "
+                                         f"(float32 precision of the shaders' phases), got {text!r}")
     return v
 
 
@@ -101,7 +103,11 @@ def _scene_args(p):
     g.add_argument("--size", type=_size, default=(1280, 720), metavar="WxH",
                    help="image size in pixels (default 1280x720)")
     g.add_argument("--passes", default=None,
-                   help="comma-separated passes to run: reflection,terrain,water,sky,snow (default all)")
+                   help="comma-separated passes to run: reflection,refraction,terrain,water,sky,snow "
+                        "(default all)")
+    g.add_argument("--preset", choices=("default", "paper"), default="default",
+                   help="paper: only what the paper describes (no fog, the bare aurora march); "
+                        "default: softgl's look (README: deviations from the paper)")
     g.add_argument("--snow", choices=("fast", "reference"), default="fast",
                    help="snow kernel: splatted (fast) or the paper's per-pixel loop (reference)")
     g.add_argument("--seed", type=_whole(0, MAX_SEED, "seed"), default=7,
@@ -128,7 +134,8 @@ def _make_scene(args):
     return ColdPlace(width=args.size[0], height=args.size[1], seed=args.seed,
                      height_map=args.height_map, normal_map=args.normal_map,
                      terrain_resolution=args.terrain_resolution,
-                     water_resolution=args.water_resolution, passes=passes, snow=args.snow, **kw)
+                     water_resolution=args.water_resolution, passes=passes, snow=args.snow,
+                     preset=args.preset, **kw)
 
 
 def _check_out_path(path: str, suffixes):
@@ -174,8 +181,10 @@ def _frame_count(args) -> int:
             raise UserError(f"--duration {args.duration:g} at {args.fps:g} fps is {n:.3g} frames; "
                             f"at most {MAX_FRAMES} frames per animation")
         frames = max(1, int(round(n)))
-    # With |start| <= FLT_MAX, fps >= 0.001 and at most MAX_FRAMES frames the
-    # last frame's time (start + at most 1e9 s) cannot leave float32's range.
+    last = args.start + (frames - 1) / args.fps
+    if not abs(last) <= MAX_TIME:
+        raise UserError(f"the last frame's time, {last:g} s, is outside [-{MAX_TIME:g}, "
+                        f"{MAX_TIME:g}] seconds: fewer frames, a higher --fps or an earlier --start")
     return frames
 
 

@@ -39,3 +39,8 @@ FASTMATH = frozenset({"nsz"})
 #: The largest framebuffer side the library accepts (GL_MAX_VIEWPORT_DIMS of
 #: llvmpipe is 16384).
 MAX_FRAMEBUFFER_SIZE = 16384
+
+#: Scene times beyond this many seconds (11.6 days) lose the float32
+#: precision the shaders' phases need, and leave the range of their inline
+#: sin and cos: the scene refuses them.
+MAX_TIME = 1.0e6

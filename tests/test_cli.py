@@ -32,6 +32,15 @@ def test_render_png_and_npy(tmp_path):
     assert a.shape == (27, 48, 4) and a.dtype == np.float32
 
 
+def test_render_preset_paper_is_the_apis_paper_frame(tmp_path):
+    from softgl import ColdPlace, Renderer
+    r = run("render", *SMALL, "--preset", "paper", "--time", "1", "--out", str(tmp_path / "p.npy"))
+    assert r.returncode == 0, r.stderr
+    scene = ColdPlace(width=48, height=27, terrain_resolution=24, water_resolution=6,
+                      preset="paper")
+    np.testing.assert_array_equal(np.load(tmp_path / "p.npy"), Renderer(scene).render(1.0))
+
+
 def test_render_with_no_out_prints_the_file_name(tmp_path):
     r = run("render", *SMALL, cwd=tmp_path)
     assert r.returncode == 0, r.stderr
@@ -105,9 +114,11 @@ def test_help(cmd):
     (["animate", "x.gif", "--duration", "inf"], "finite"),
     (["animate", "x.gif", "--duration", "-1"], "--duration must be positive"),
     (["animate", "x", "--resume", "--overwrite"], "not allowed with argument"),
-    (["animate", "x.gif", "--start", "1e39"], "time must lie in [-3.4e38, 3.4e38]"),
-    (["render", "--time", "1e39"], "time must lie in [-3.4e38, 3.4e38]"),
-    (["render", "--time=-1e39"], "time must lie in [-3.4e38, 3.4e38]"),
+    (["animate", "x.gif", "--start", "1e39"], "time must lie in [-1e+06, 1e+06] seconds"),
+    (["render", "--time", "1e39"], "time must lie in [-1e+06, 1e+06] seconds"),
+    (["render", "--time=-1e39"], "time must lie in [-1e+06, 1e+06] seconds"),
+    (["animate", "x.gif", "--start", "999999", "--frames", "100"], "the last frame's time"),
+    (["render", "--preset", "photo"], "invalid choice"),
     (["render", "--seed", "99999999999999999999999"], "seed must lie in [0, 4294967295]"),
     (["render", "--seed", "-1"], "seed must lie in [0, 4294967295]"),
     (["animate", "/nonexistent-dir/clip.mp4"], "does not exist"),

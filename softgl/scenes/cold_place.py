@@ -61,9 +61,7 @@ def preset_parameters(preset: str):
     raise ValueError(f"preset must be one of {', '.join(PRESETS)}, got {preset!r}")
 SNOW_METHODS = ("fast", "reference")
 MAX_PIXELS = 8192 * 8192
-#: Times beyond this many seconds lose the float32 precision the shaders'
-#: phases need (and beyond the range of their inline sin/cos).
-MAX_TIME = 1.0e6
+MAX_TIME = config.MAX_TIME
 
 
 def check_size(width, height):
