@@ -62,6 +62,13 @@ def _time(text: str) -> float:
     return v
 
 
+def _positive_seconds(text: str) -> float:
+    v = _finite(text)
+    if not 0.0 < v <= 3600.0:
+        raise argparse.ArgumentTypeError(f"seconds must lie in (0, 3600], got {text!r}")
+    return v
+
+
 def _fps(text: str) -> float:
     v = _finite(text)
     if not FPS_RANGE[0] <= v <= FPS_RANGE[1]:
@@ -203,7 +210,8 @@ def cmd_animate(args):
                 written = render_animation(scene, args.out, start=args.start, frames=frames, fps=args.fps,
                                            resume=args.resume, progress=not args.quiet,
                                            workers=args.workers, dask_address=args.dask,
-                                           retries=args.retries, overwrite=args.overwrite)
+                                           retries=args.retries, overwrite=args.overwrite,
+                                           connect_timeout=args.connect_timeout)
             except FramesFailed as exc:
                 print(f"softgl: error: {exc}", file=sys.stderr)
                 return 1
@@ -295,6 +303,9 @@ def build_parser() -> argparse.ArgumentParser:
     d = a.add_mutually_exclusive_group()
     d.add_argument("--workers", type=int, metavar="N",
                    help="render frames in N local processes (dask.distributed LocalCluster)")
+    a.add_argument("--connect-timeout", type=_positive_seconds, default=30.0, metavar="S",
+                   help="with --dask: give up when the scheduler has not answered in S seconds "
+                        "(default 30)")
     d.add_argument("--dask", metavar="ADDRESS",
                    help="send frames to a running dask scheduler, e.g. tcp://10.0.0.5:8786")
     a.add_argument("--retries", type=int, default=2, metavar="N",
@@ -380,13 +391,28 @@ def _main(argv) -> int:
         return EXIT_USAGE
     except OSError as exc:
         print(f"softgl: error: {exc.strerror or exc}: {exc.filename or ''}".rstrip(": "), file=sys.stderr)
-        return EXIT_USAGE
+        return _leave(EXIT_USAGE)
     except MemoryError as exc:
         print(f"softgl: error: {_memory_message(args, exc)}", file=sys.stderr)
         return EXIT_USAGE
     except KeyboardInterrupt:
         print("softgl: interrupted; no partial file was left behind", file=sys.stderr)
-        return EXIT_INTERRUPTED
+        return _leave(EXIT_INTERRUPTED)
+
+
+def _leave(code: int) -> int:
+    """``code``, or the process ends now if a dask connection given up on still runs.
+
+    dask's connection thread cannot be cancelled, and the interpreter's exit
+    would wait for its client's shutdown (a minute and a traceback): the
+    message is out and nothing is being written, so the process ends at once.
+    """
+    dist = sys.modules.get("softgl.distributed")
+    if dist is not None and dist.connection_pending():
+        sys.stdout.flush()
+        sys.stderr.flush()
+        os._exit(code)
+    return code
 
 
 if __name__ == "__main__":  # pragma: no cover

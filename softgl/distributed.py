@@ -44,6 +44,7 @@ import os
 import pickle
 import shutil
 import threading
+import time
 import uuid
 import warnings
 from collections import OrderedDict
@@ -57,6 +58,63 @@ __all__ = ["FramesFailed", "render_animation", "frames_to_render", "float_frame_
 
 #: How long to wait for a scheduler given by address to have a worker.
 WORKER_WAIT_S = 60.0
+#: How long connecting to a dask scheduler may take before it is given up
+#: (something that is not a scheduler may accept the connection and never answer).
+CONNECT_TIMEOUT_S = 30.0
+CONNECT_THREAD = "softgl-dask-connect"
+
+
+_GIVEN_UP = threading.Event()   # set once a connection attempt failed or was abandoned
+
+
+def connection_pending() -> bool:
+    """Whether a connection attempt failed or was given up on in this process.
+
+    dask then leaves a client behind that it cannot close cleanly (its
+    close waits for a scheduler that is not there, and reports a
+    traceback when it gives up): a command-line run ends with ``os._exit``.
+    """
+    return _GIVEN_UP.is_set() or any(t.name == CONNECT_THREAD and t.is_alive()
+                                     for t in threading.enumerate())
+
+
+def _client_within(address, timeout):
+    """A Client of the scheduler at ``address``, or OSError after ``timeout`` seconds.
+
+    dask's own timeout does not cover a peer that accepts the connection and
+    never answers the handshake, so the connection is made in a daemon thread
+    the caller stops waiting for.
+    """
+    from distributed import Client
+
+    box = {}
+
+    def connect():
+        try:
+            box["client"] = Client(address, set_as_default=False, timeout=timeout)
+        except BaseException as exc:    # handed to the caller below
+            box["error"] = exc
+
+    th = threading.Thread(target=connect, name=CONNECT_THREAD, daemon=True)
+    th.start()
+    deadline = time.monotonic() + timeout
+    try:
+        while th.is_alive() and time.monotonic() < deadline:
+            th.join(0.05)        # short waits: Ctrl-C and SIGTERM get through
+    except BaseException:
+        _GIVEN_UP.set()
+        raise
+    if th.is_alive():
+        _GIVEN_UP.set()
+        raise OSError(f"no dask scheduler answered at {address} within {timeout:g} s")
+    if "error" in box:
+        _GIVEN_UP.set()
+        exc = box["error"]
+        if isinstance(exc, (OSError, TimeoutError)):
+            raise OSError(f"cannot reach the dask scheduler at {address}: {exc}") from None
+        raise OSError(f"what answered at {address} is not a dask scheduler "
+                      f"({type(exc).__name__} reading its reply)") from None
+    return box["client"]
 
 _INSTALL_HINT = ('rendering on several processes needs dask.distributed: '
                  'pip install "softgl[distributed]" (or "dask[distributed]")')
@@ -222,7 +280,7 @@ def _error_text(fut) -> str:
     return f"{name}: {msg[0]}" if msg else name
 
 
-def _connect(workers, dask_address, client, numba_threads):
+def _connect(workers, dask_address, client, numba_threads, connect_timeout=CONNECT_TIMEOUT_S):
     """(client, cluster to close or None, own client?, numba threads per worker)."""
     try:
         from distributed import Client, LocalCluster
@@ -231,10 +289,7 @@ def _connect(workers, dask_address, client, numba_threads):
     if client is not None:
         return client, None, False, numba_threads
     if dask_address is not None:
-        try:
-            c = Client(dask_address, set_as_default=False)
-        except (OSError, TimeoutError) as exc:
-            raise OSError(f"cannot reach the dask scheduler at {dask_address}: {exc}") from None
+        c = _client_within(dask_address, float(connect_timeout))
         try:
             c.wait_for_workers(1, timeout=WORKER_WAIT_S)
         except (TimeoutError, OSError):
@@ -265,7 +320,8 @@ def render_animation(scene, out, *, start: float = 0.0, frames: int = 48, fps: f
                      resume: bool = False, workers: int | None = None, dask_address: str | None = None,
                      client=None, progress: bool = True, retries: int = 2, shared_folder: bool = True,
                      save_float: bool = False, numba_threads: int | None = None,
-                     frame_hook=None, overwrite: bool = False) -> str:
+                     frame_hook=None, overwrite: bool = False,
+                     connect_timeout: float = CONNECT_TIMEOUT_S) -> str:
     """Render ``frames`` frames of ``scene`` from time ``start`` at ``fps`` to ``out``, in parallel.
 
     ``out`` is a folder (PNG sequence), or a ``.gif`` / ``.mp4`` file whose
@@ -288,6 +344,9 @@ def render_animation(scene, out, *, start: float = 0.0, frames: int = 48, fps: f
     cores divided by ``workers``; for a scheduler, the workers' own
     setting).  ``frame_hook(index, time)``, a picklable callable, runs on
     the worker before each frame (instrumentation, fault injection).
+
+    ``connect_timeout``: seconds to wait for the scheduler at
+    ``dask_address`` to answer (OSError after that).
 
     Raises :class:`FramesFailed` after all other frames are written if
     some frames failed every try.
@@ -315,12 +374,12 @@ def render_animation(scene, out, *, start: float = 0.0, frames: int = 48, fps: f
     with output_lock(out):
         return _render_locked(scene, out, payload, token, times, folder, video, fps, resume, overwrite,
                               workers, dask_address, client, progress, retries, shared_folder,
-                              save_float, numba_threads, frame_hook, given)
+                              save_float, numba_threads, frame_hook, given, connect_timeout)
 
 
 def _render_locked(scene, out, payload, token, times, folder, video, fps, resume, overwrite, workers,
                    dask_address, client, progress, retries, shared_folder, save_float, numba_threads,
-                   frame_hook, given):
+                   frame_hook, given, connect_timeout):
     # The frame folder is checked against this animation (and stale temporary
     # files of a killed run removed) before any worker starts.
     todo, log = start_frames(scene, folder, times, resume=resume, overwrite=overwrite)
@@ -330,7 +389,7 @@ def _render_locked(scene, out, payload, token, times, folder, video, fps, resume
                                                        resume=True, save_float=True)))
     conn = None
     if given and todo:
-        conn = _connect(workers, dask_address, client, numba_threads)
+        conn = _connect(workers, dask_address, client, numba_threads, connect_timeout)
     try:
         failures: dict[int, str] = {}
         bar = None
