@@ -151,20 +151,19 @@ class GLColdPlace:
         clock = time.perf_counter
 
         t0 = clock()
-        fbo, refl = self._fbo["reflection"]
-        fbo.use()
-        fbo.clear(0.0, 0.0, 0.0, 0.0, depth=1.0)
-        if "reflection" in passes and "water" in passes and "terrain" in passes:
-            self._draw_terrain(fi.mirror_view_proj, fi.mirror.world_basis()[0])
-        ctx.finish()
-        t_refl = clock()
-        fbo, refr = self._fbo["refraction"]
-        fbo.use()
-        fbo.clear(0.0, 0.0, 0.0, 0.0, depth=1.0)
-        if "refraction" in passes and "water" in passes and "terrain" in passes:
-            self._draw_terrain(fi.refraction_view_proj, fi.camera.world_basis()[0])
-        ctx.finish()
-        t1 = clock()
+        # The water's two input targets: terrain only, alpha its coverage.
+        stamps = []
+        for name, view_proj, cam in (("reflection", fi.mirror_view_proj, fi.mirror),
+                                     ("refraction", fi.refraction_view_proj, fi.camera)):
+            fbo, _ = self._fbo[name]
+            fbo.use()
+            fbo.clear(0.0, 0.0, 0.0, 0.0, depth=1.0)
+            if name in passes and "water" in passes and "terrain" in passes:
+                self._draw_terrain(view_proj, cam.world_basis()[0])
+            ctx.finish()
+            stamps.append(clock())
+        t_refl, t1 = stamps
+        refl, refr = self._fbo["reflection"][1], self._fbo["refraction"][1]
 
         fbo, main = self._fbo["main"]
         fbo.use()

@@ -39,7 +39,7 @@ from .. import config
 from ..camera import Camera
 from ..shaders.aurora import DEFAULT_STYLE, PAPER_STYLE, AuroraStyle
 from ..shaders.terrain import TerrainParams, TerrainShading
-from ..shaders.water import WaterParams
+from ..shaders.water import WaterParams, swell_bound
 from .camera_path import OrbitPath, StillCamera
 from .maps import as_height_map, as_normal_map, default_height_map, default_normal_map
 
@@ -235,7 +235,7 @@ class ColdPlace:
         # The refraction view keeps what lies beyond the water, up to the
         # swell's crests (a shallow bed just above the rest plane is still
         # seen through a crest), from below down to its troughs.
-        bound = float(np.abs(np.asarray(self.water.amplitudes, np.float64)).sum())
+        bound = swell_bound(self.water)
         beyond = cam.clipped(level - bound if under else level + bound, keep_above=under)
         return FrameInputs(t, self.width, self.height, cam, mirror,
                            cam.view_projection(aspect), mirror.view_projection(aspect),

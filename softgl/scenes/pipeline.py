@@ -107,7 +107,7 @@ class Renderer:
         # Terrain triangles wholly below the lowest the swell reaches, and
         # those wholly above the highest: each view needs only one side of
         # the water (see _terrain_triangles).
-        self._swell_bound = float(np.abs(water.wave_table(scene.water)[:, 4]).sum())
+        self._swell_bound = water.swell_bound(scene.water)
         tri_y = self.terrain_world[self.terrain_idx][:, :, 1]
         level = np.float32(scene.water.level)
         keep = tri_y.max(axis=1) >= level - np.float32(self._swell_bound)

@@ -86,6 +86,15 @@ def wave_table(params: WaterParams) -> np.ndarray:
     return np.ascontiguousarray(np.concatenate([waves, amps[:, None]], axis=1))
 
 
+def swell_bound(params: WaterParams) -> float:
+    """The most the swell can rise above or sink below the rest level: the sum of |amplitude|.
+
+    From the float32 wave table the shaders use, so every user of the bound
+    (the refraction view's clip plane, the terrain culling) agrees on it.
+    """
+    return float(np.abs(wave_table(params)[:, 4].astype(np.float64)).sum())
+
+
 @kernel
 def swell(waves, x, z, t):
     """Height of the swell above the rest level at world (x, z), time t (water.vert)."""
@@ -347,6 +356,17 @@ _N_INT = 8
 _K0, _K1, _K2, _K3, _K4, _K5, _K6, _K7 = (j * _CHUNK for j in range(_N_INT))
 
 
+@kernel(inline="always")
+def _put_footprint(f, k, fa, ka, i, fp):
+    """Store a bilinear footprint (a, b, k0..k3) for fragment i at field fa and index run ka."""
+    f[fa + i] = fp[0]
+    f[fa + _CHUNK + i] = fp[1]
+    k[ka + i] = fp[2]
+    k[ka + _CHUNK + i] = fp[3]
+    k[ka + 2 * _CHUNK + i] = fp[4]
+    k[ka + 3 * _CHUNK + i] = fp[5]
+
+
 @kernel
 def _water_optics(n, f, k, dirs, frag_y, screen_w, screen_h, waves, t, refl_dims, hmap_dims, u):
     """Vectorised stage 1: the optics, the sky direction, the reflection and height footprints."""
@@ -371,22 +391,11 @@ def _water_optics(n, f, k, dirs, frag_y, screen_w, screen_h, waves, t, refl_dims
         dirs[3 * i + 2] = T[2] if up else R[2]
         fu = f[_FX + i] / screen_w
         ru, rv = _lookup(u, _U_MVP, x + R[0] * look, y + R[1] * look, z + R[2] * look, fu, fv)
-        ra, rb, k0, k1, k2, k3 = bilinear_footprint(ru, rv, refl_dims[0], refl_dims[1],
-                                                    refl_dims[2], refl_dims[3])
-        f[_RA + i] = ra
-        f[_RB + i] = rb
-        k[_K0 + i] = k0
-        k[_K1 + i] = k1
-        k[_K2 + i] = k2
-        k[_K3 + i] = k3
-        ha, hb, k0, k1, k2, k3 = bilinear_footprint(x / size + half, half - z / size, hmap_dims[0],
-                                                    hmap_dims[1], hmap_dims[2], hmap_dims[3])
-        f[_HA + i] = ha
-        f[_HB + i] = hb
-        k[_K4 + i] = k0
-        k[_K5 + i] = k1
-        k[_K6 + i] = k2
-        k[_K7 + i] = k3
+        _put_footprint(f, k, _RA, _K0, i, bilinear_footprint(
+            ru, rv, refl_dims[0], refl_dims[1], refl_dims[2], refl_dims[3]))
+        _put_footprint(f, k, _HA, _K4, i, bilinear_footprint(
+            x / size + half, half - z / size, hmap_dims[0], hmap_dims[1], hmap_dims[2],
+            hmap_dims[3]))
 
 
 @kernel
@@ -414,14 +423,8 @@ def _water_refraction_footprint(n, f, k, frag_y, screen_w, screen_h, refr_dims, 
         reach = look if f[_UNDER + i] > F32(0.5) else path
         tu, tv = _lookup(u, _U_VP, f[_PX + i] + f[_TX + i] * reach, f[_PY + i] + ty * reach,
                          f[_PZ + i] + f[_TZ + i] * reach, f[_FX + i] / screen_w, fv)
-        ta, tb, k0, k1, k2, k3 = bilinear_footprint(tu, tv, refr_dims[0], refr_dims[1],
-                                                    refr_dims[2], refr_dims[3])
-        f[_RA + i] = ta
-        f[_RB + i] = tb
-        k[_K0 + i] = k0
-        k[_K1 + i] = k1
-        k[_K2 + i] = k2
-        k[_K3 + i] = k3
+        _put_footprint(f, k, _RA, _K0, i, bilinear_footprint(
+            tu, tv, refr_dims[0], refr_dims[1], refr_dims[2], refr_dims[3]))
 
 
 @kernel
