@@ -1890,18 +1890,13 @@ class SoACodeGen(CodeGen):
 
     def _scatter_outputs(self):
         """Lines writing a lane's outputs to ``out[k, r, x]`` (vec4, missing components 0, 0, 0, 1)."""
+        from .program import output_stores
+
         L = self.L
-        lines = []
-        for k, (loc, name, slot) in enumerate(sorted(self.outputs, key=lambda o: o[0])):
-            var = self.gvars[self._output_vid(name, slot)]
-            flat = slot.type.flat()
-            if any(kd != "float" for kd in flat):
-                raise Unsupported(f"{self.filename}: non-float output {name}")
-            for j in range(4):
-                src = f"W[{(var.base_f + j) * L} + l]" if j < len(flat) else (
-                    "np.float32(1.0)" if j == 3 else "np.float32(0.0)")
-                lines.append(f"                    out[{k}, r, x, {j}] = {src}")
-        return lines
+        var = {id(slot): self.gvars[self._output_vid(name, slot)] for _, name, slot in self.outputs}
+        return output_stores(self, "                    ", "r, x",
+                             lambda slot, j: f"W[{(var[id(slot)].base_f + j) * L} + l]",
+                             lambda slot, j: f"WI[{(var[id(slot)].base_i + j) * L} + l]")
 
     def _output_vid(self, name, slot):
         for vid, s in self.slots.items():

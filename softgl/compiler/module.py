@@ -111,6 +111,7 @@ class Module:
     decorations: dict = field(default_factory=dict)    # id -> {decoration: [literals]}
     functions: dict = field(default_factory=dict)      # id -> Function
     entry: int | None = None
+    model: int = 4                  # the entry point's ExecutionModel (4: Fragment)
     ext_glsl: int | None = None
     value_types: dict = field(default_factory=dict)    # result id -> Type
     source: str = ""
@@ -150,6 +151,7 @@ def read_module(binary: bytes) -> Module:
         op = ins.op
         if op == "OpEntryPoint":
             m.entry = ins.operands[1][1]
+            m.model = ins.operands[0][1]          # SPIR-V ExecutionModel: 0 vertex, 4 fragment
         elif op == "OpExtInstImport":
             if ins.operands[0][1] == "GLSL.std.450":
                 m.ext_glsl = ins.result

@@ -32,7 +32,7 @@ from .toolchain import GLSLError, to_spirv
 #: raises (a loop that never ends must not hang the process).
 LOOP_BUDGET = 1_000_000
 
-CODEGEN_VERSION = "12"
+CODEGEN_VERSION = "13"
 _lock = threading.Lock()
 
 
@@ -116,7 +116,7 @@ def _build(source, stage, filename, backend="scalar", precision="exact"):
     gen = CodeGen(m, filename)
     drivers = _driver(gen) if stage == "frag" else _vertex_driver(gen)
     if stage == "frag":
-        drivers += _mesh_driver(gen)
+        drivers += _mesh_driver(gen) + _forward_driver(gen)
     text = gen.generate() + drivers + _function_wrappers(gen)
     if backend == "soa":
         from .codegen_soa import SoACodeGen
@@ -124,7 +124,7 @@ def _build(source, stage, filename, backend="scalar", precision="exact"):
         soa = SoACodeGen(m, filename, precision=precision)
         text += "\n" + soa.generate() + soa.driver()
         if stage == "frag":
-            text += soa.mesh_driver()
+            text += soa.mesh_driver() + f"SOA_QUADS = {bool(soa.uses_quads)}\n"
     path = _cache_root() / f"glsl_{digest}.py"
     with _lock:
         if not path.exists() or path.read_text() != text:
@@ -182,14 +182,9 @@ def _driver(gen: CodeGen) -> str:
             # other inputs (varyings) stay zero: render() refuses programs that have them
     lines.append(f"            {main}(U, UI, S, SI, T)")
     lines.append(f"            if SI[{KILL_SLOT}] == 0:")
-    for k, (loc, name, slot) in enumerate(sorted(gen.outputs, key=lambda o: o[0])):
-        flat = slot.type.flat()
-        if any(kd != "float" for kd in flat):
-            raise Unsupported(f"{gen.filename}: non-float output {name}")
-        for j in range(4):
-            src = f"S[{slot.base_f + j}]" if j < len(flat) else (
-                "np.float32(1.0)" if j == 3 else "np.float32(0.0)")
-            lines.append(f"                out[{k}, r, c, {j}] = {src}")
+    lines += output_stores(gen, "                ", "r, c",
+                           lambda slot, j: f"S[{slot.base_f + j}]",
+                           lambda slot, j: f"SI[{slot.base_i + j}]")
     # the plane after the outputs marks the pixels written (not discarded)
     lines.append(f"                out[{len(gen.outputs)}, r, c, 0] = np.float32(1.0)")
     lines.append("    return 0")
@@ -320,9 +315,75 @@ def varying_stores(kinds, mode, k, pad, float_dst, int_dst):
     return lines
 
 
+def output_kinds(gen):
+    """The outputs' scalar kind in location order: "float", "int" or "uint"."""
+    kinds = []
+    for _, name, slot in sorted(gen.outputs, key=lambda o: o[0]):
+        flat = set(slot.type.flat())
+        if len(flat) != 1 or not flat <= {"float", "int", "uint"}:
+            raise Unsupported(f"{gen.filename}: the output {name} ({slot.type.glsl()})")
+        kinds.append(flat.pop())
+    return kinds
+
+
+def output_stores(gen, pad, at, float_src, int_src):
+    """Lines storing every output into ``out[k, <at>, 0..3]``: vec4, missing components
+    (undefined in GLSL) 0, 0, 0, 1 for float outputs and 0 for integer ones, as
+    llvmpipe writes them.  An integer output (``ivec4``, ``uint``...) is stored as
+    its bits, which :meth:`Program.render_outputs` views as int32 or uint32 again
+    (GL's integer attachments: exact)."""
+    lines = []
+    outs = sorted(gen.outputs, key=lambda o: o[0])
+    for k, ((loc, name, slot), kind) in enumerate(zip(outs, output_kinds(gen))):
+        n = len(slot.type.flat())
+        for j in range(4):
+            if kind == "float":
+                src = float_src(slot, j) if j < n else (
+                    "np.float32(1.0)" if j == 3 else "np.float32(0.0)")
+            else:
+                src = int_src(slot, j) if j < n else "np.int32(0)"
+                src = f"G.intBitsToFloat({src})"
+            lines.append(f"{pad}out[{k}, {at}, {j}] = {src}")
+    return lines
+
+
+def _mesh_pixel(gen: CodeGen, pad, on_write=()):
+    """The fragment stage at pixel (xx, yy) of triangle t of a draw, written to
+    out[:, r, c] unless it discards; ``on_write`` lines follow the stores.
+
+    Shared by ``shade_mesh`` (visibility buffer) and ``forward_mesh``
+    (forward shading), so both give a pixel the same inputs and bits.
+    """
+    main = gen.fn_names[gen.m.entry]
+    lines = barycentric_lines(pad)
+    lines.append(f"{pad}SI[{KILL_SLOT}] = 0")
+    lines += [pad + ln for ln in _global_inits(gen)]
+    fc = gen.inputs.get("gl_FragCoord")
+    if fc is not None:
+        lines += [f"{pad}S[{fc.base_f}] = np.float32(xx)",
+                  f"{pad}S[{fc.base_f + 1}] = np.float32(yy)",
+                  # the setup's k_i are the window barycentrics over w_i: sum k_i z_i is
+                  # z_ndc and sum k_i is 1 / w (softgl.raster.interp)
+                  f"{pad}S[{fc.base_f + 2}] = np.float32(0.5 * (k0 * CZ[i0] + k1 * CZ[i1] "
+                  "+ k2 * CZ[i2]) + 0.5)",
+                  f"{pad}S[{fc.base_f + 3}] = np.float32(ks)"]
+    ff = gen.inputs.get("gl_FrontFacing")
+    if ff is not None:
+        lines.append(f"{pad}SI[{ff.base_i}] = FRONT[t]")
+    for k, (name, slot, mode) in enumerate(fragment_varyings(gen)):
+        lines += varying_stores(slot.type.flat(), mode, k, pad,
+                                lambda n, s=slot: f"S[{s.base_f + n}]",
+                                lambda n, s=slot: f"SI[{s.base_i + n}]")
+    lines.append(f"{pad}{main}(U, UI, S, SI, T)")
+    lines.append(f"{pad}if SI[{KILL_SLOT}] == 0:")
+    lines += output_stores(gen, pad + "    ", "r, c", lambda slot, j: f"S[{slot.base_f + j}]",
+                           lambda slot, j: f"SI[{slot.base_i + j}]")
+    lines += [f"{pad}    {ln}" for ln in on_write]
+    return lines
+
+
 def _mesh_driver(gen: CodeGen) -> str:
     """``shade_mesh``: the fragment stage on every pixel a triangle covers (visibility buffer)."""
-    main = gen.fn_names[gen.m.entry]
     lines = ["@kernel",
              "def shade_mesh(r0, r1, width, height, tri_id, id_base, setup, indices, CW, CZ, "
              "FRONT, VARY, VCOL, U, UI, T, S, SI, out, budget):",
@@ -335,33 +396,60 @@ def _mesh_driver(gen: CodeGen) -> str:
              "            if t < 0 or t >= n_tri:",
              "                continue",
              "            xx = np.float64(c) + 0.5"]
-    lines += barycentric_lines("            ")
-    lines.append(f"            SI[{KILL_SLOT}] = 0")
-    lines += ["            " + ln for ln in _global_inits(gen)]
-    fc = gen.inputs.get("gl_FragCoord")
-    if fc is not None:
-        lines += [f"            S[{fc.base_f}] = np.float32(xx)",
-                  f"            S[{fc.base_f + 1}] = np.float32(yy)",
-                  # the setup's k_i are the window barycentrics over w_i: sum k_i z_i is
-                  # z_ndc and sum k_i is 1 / w (softgl.raster.interp)
-                  f"            S[{fc.base_f + 2}] = np.float32(0.5 * (k0 * CZ[i0] + k1 * CZ[i1] "
-                  "+ k2 * CZ[i2]) + 0.5)",
-                  f"            S[{fc.base_f + 3}] = np.float32(ks)"]
-    ff = gen.inputs.get("gl_FrontFacing")
-    if ff is not None:
-        lines.append(f"            SI[{ff.base_i}] = FRONT[t]")
-    for k, (name, slot, mode) in enumerate(fragment_varyings(gen)):
-        lines += varying_stores(slot.type.flat(), mode, k, "            ",
-                                lambda n, s=slot: f"S[{s.base_f + n}]",
-                                lambda n, s=slot: f"SI[{s.base_i + n}]")
-    lines.append(f"            {main}(U, UI, S, SI, T)")
-    lines.append(f"            if SI[{KILL_SLOT}] == 0:")
-    for k, (loc, name, slot) in enumerate(sorted(gen.outputs, key=lambda o: o[0])):
-        flat = slot.type.flat()
-        for j in range(4):
-            src = f"S[{slot.base_f + j}]" if j < len(flat) else (
-                "np.float32(1.0)" if j == 3 else "np.float32(0.0)")
-            lines.append(f"                out[{k}, r, c, {j}] = {src}")
+    lines += _mesh_pixel(gen, "            ")
+    lines.append("    return 0")
+    return "\n".join(lines) + "\n\n"
+
+
+def _forward_driver(gen: CodeGen) -> str:
+    """``forward_mesh``: the fragment stage on every fragment in submission order (GL's).
+
+    For programs that ``discard``: a fragment that passes the depth test is
+    shaded at once, and only one that survives writes its outputs, its
+    depth and its triangle id, so a discarded fragment leaves what was
+    behind it, as in GL.  Thread ``part`` of ``nparts`` owns the tiles
+    part, part + nparts, ... of the setup's bins (softgl.raster), whose
+    coverage and depth are the rasterizer's: a program that discards
+    nothing gives the visibility-buffer path's image bit for bit.
+    """
+    lines = ["from softgl.raster import tile as RT", "",
+             "@kernel",
+             "def forward_mesh(part, nparts, tile_start, tile_items, edges, bbox, zplane, ids, "
+             "tile, ntx, width, height, tri_id, depth, depth_func, depth_write, id_base, setup, "
+             "indices, CW, CZ, FRONT, VARY, VCOL, U, UI, T, S, SI, out, budget):",
+             f"    SI[{BUDGET_SLOT}] = budget",
+             "    ntiles = tile_start.shape[0] - 1",
+             "    for k in range(part, ntiles, nparts):",
+             "        c_lo, c_hi, py_lo, py_hi = RT.tile_rect(k, ntx, tile, width, height)",
+             "        for j in range(tile_start[k], tile_start[k + 1]):",
+             "            p = tile_items[j]",
+             "            x0 = max(np.int64(bbox[p, 0]), c_lo)",
+             "            x1 = min(np.int64(bbox[p, 2]), c_hi)",
+             "            y0 = max(np.int64(bbox[p, 1]), py_lo)",
+             "            y1 = min(np.int64(bbox[p, 3]), py_hi)",
+             "            if x0 > x1 or y0 > y1:",
+             "                continue",
+             "            mask = RT.classify_rect(edges, p, x0, x1, y0, y1)",
+             "            if mask < 0:",
+             "                continue",
+             "            t = ids[p]",
+             "            zc = zplane[p, 0]",
+             "            zx = zplane[p, 1]",
+             "            zy = zplane[p, 2]",
+             "            zx32 = np.float32(zx)",
+             "            for py in range(y0, y1 + 1):",
+             "                lo, hi = RT.row_span(edges, p, py, x0, x1, mask)",
+             "                r = height - 1 - py",
+             "                zb = RT.row_depth_base(zc, zx, zy, py, c_lo)",
+             "                yy = np.float64(height - r) - 0.5",
+             "                for c in range(lo, hi + 1):",
+             "                    z = RT.piece_depth(zb, zx32, c - c_lo)",
+             "                    if not RT.depth_passes(z, depth[r, c], depth_func):",
+             "                        continue",
+             "                    xx = np.float64(c) + 0.5"]
+    lines += _mesh_pixel(gen, "                    ",
+                         on_write=("if depth_write:", "    depth[r, c] = z",
+                                   "tri_id[r, c] = id_base + t"))
     lines.append("    return 0")
     return "\n".join(lines) + "\n\n"
 
@@ -445,6 +533,8 @@ class Program:
         self.uniforms = {name: t for name, t, _, _ in gen.uniform_info}
         self.samplers = {name: t for name, t, _ in gen.textures}
         self.outputs = [name for _, name, _ in sorted(gen.outputs, key=lambda o: o[0])]
+        self._out_dtypes = ([_OUT_DTYPES[k] for k in output_kinds(gen)]
+                            if module_is_fragment(gen) else [])
         self.functions = _Functions(self)
 
     def __repr__(self):
@@ -476,8 +566,12 @@ class Program:
         covered pixel runs the fragment shader once with its varyings
         interpolated perspective-correct (``smooth``), from the provoking
         (last) vertex (``flat``) or linearly in the window
-        (``noperspective``).  No blending; ``discard`` needs forward
-        shading and is not supported here yet.
+        (``noperspective``).  No blending.  A program that can ``discard``
+        is shaded forward instead, as GL orders fragments: each fragment
+        that passes the depth test is shaded in submission order and only
+        one that survives writes colour, depth and its triangle id, so what
+        lies behind a discarded fragment shows through (such a program
+        cannot take derivatives on a mesh).
 
         Several draws share one depth buffer the way GL's draws into one
         framebuffer do: pass the same ``vis`` (a
@@ -494,9 +588,11 @@ class Program:
         if self.vertex is None:
             raise ProgramError(f"{self.filename}: draw() needs a vertex shader: "
                                "compile_glsl(fragment_src, vertex_src)")
-        if self._gen.fn_discards:
-            raise Unsupported(f"{self.filename}: discard in a program drawn on a mesh (needs "
-                              "forward shading) is not supported yet")
+        forward = bool(self._gen.fn_discards) or self._force_forward
+        if forward and getattr(self.module, "SOA_QUADS", False):
+            raise Unsupported(f"{self.filename}: a program that discards and takes derivatives "
+                              "(dFdx, dFdy, fwidth, texture's implicit level) is shaded one "
+                              "fragment at a time on a mesh, without 2x2 quads: not supported")
         width, height = _check_size(*size)
         vg = self.vertex._gen
         attrs = vertex_attributes(vg)
@@ -562,6 +658,7 @@ class Program:
                     f.result()
         pos = np.ascontiguousarray(OUT[:, :4])
         if target is not None:
+            self._float_output("draw(target=...)")
             color = getattr(target, "color", target)
             if not (isinstance(color, np.ndarray) and color.dtype == np.float32
                     and color.shape == (height, width, 4)):
@@ -576,8 +673,11 @@ class Program:
         elif (vis.width, vis.height) != (width, height):
             raise ProgramError(f"vis is {vis.width}x{vis.height}, the draw {width}x{height}")
         id_base = int(id_base)
-        rasterize(vis, pos, indices, cull_back=cull_back,
-                  depth_func="less" if depth_test else "always", id_base=id_base)
+        if not forward:
+            # GL writes no depth with the depth test off
+            rasterize(vis, pos, indices, cull_back=cull_back,
+                      depth_func="less" if depth_test else "always", depth_write=bool(depth_test),
+                      id_base=id_base)
         setup = triangle_setup(pos, indices, width, height)
         if "gl_FrontFacing" in self._gen.inputs and len(indices):
             p = pos.astype(np.float64)[indices]                      # (T, 3, 4)
@@ -604,6 +704,11 @@ class Program:
             out[:] = np.asarray(clear, np.float32)
         cw = np.ascontiguousarray(pos[:, 3].astype(np.float64))
         cz = np.ascontiguousarray(pos[:, 2].astype(np.float64))
+        if forward:
+            self._forward(vis, pos, indices, cull_back, depth_test, id_base, setup, cw, cz, front,
+                          VARY, vcol, U2, UI2, T2, out, budget, nthreads)
+            return self._finish_draw(out, target, color if target is not None else None, direct,
+                                     vis, id_base, len(indices))
         run = self.module.shade_mesh
         chunks = _chunks(height, nthreads * 4)
         if self.backend == "soa":
@@ -623,13 +728,54 @@ class Program:
             with concurrent.futures.ThreadPoolExecutor(nthreads) as pool:
                 for f in [pool.submit(part, ch) for ch in chunks]:
                     f.result()
+        return self._finish_draw(out, target, color if target is not None else None, direct,
+                                 vis, id_base, len(indices))
+
+    #: draw() shades forward even when the program never discards (tests compare the paths)
+    _force_forward = False
+
+    def _finish_draw(self, out, target, color, direct, vis, id_base, n_tri):
         if target is None:
-            return out[0]
+            return self._typed(0, out[0])
         if not direct:
             ids = vis.tri_id
-            won = (ids >= id_base) & (ids < id_base + len(indices))
+            won = (ids >= id_base) & (ids < id_base + n_tri)
             np.copyto(color, out[0], where=won[:, :, None])
         return target
+
+    def _forward(self, vis, pos, indices, cull_back, depth_test, id_base, setup, cw, cz, front,
+                 VARY, vcol, U, UI, T, out, budget, nthreads):
+        """Forward shading (``forward_mesh``): GL's per-fragment order, for ``discard``."""
+        import contextlib
+
+        from .. import config
+        from ..raster import _check_geometry, _prepare
+        from ..raster.tile import DEPTH_ALWAYS, DEPTH_LESS
+
+        height, width = vis.shape
+        pos, indices = _check_geometry(pos, indices)
+        pieces = _prepare(pos, indices, width, height, bool(cull_back))   # this call's own arrays
+        if not pieces.count:
+            return
+        func = DEPTH_LESS if depth_test else DEPTH_ALWAYS
+        run = self.module.forward_mesh
+        nparts = max(1, nthreads)
+
+        def part(k):
+            S, SI = self._scratch()
+            run(k, nparts, pieces.tile_start, pieces.tile_items, pieces.edges, pieces.bbox,
+                pieces.zplane, pieces.ids, config.TILE_SIZE, pieces.ntx, width, height,
+                vis.tri_id, vis.depth, func, bool(depth_test), id_base, setup, indices, cw, cz,
+                front, VARY, vcol, U, UI, T, S, SI, out, budget)
+
+        lock = getattr(vis, "_lock", None)
+        with lock if lock is not None else contextlib.nullcontext():
+            if nparts == 1:
+                part(0)
+            else:
+                with concurrent.futures.ThreadPoolExecutor(nparts) as pool:
+                    for f in [pool.submit(part, k) for k in range(nparts)]:
+                        f.result()
 
     def _gen_uniform_names(self):
         return {name for name, _, _, _ in self._gen.uniform_info}
@@ -698,15 +844,28 @@ class Program:
 
     def render_outputs(self, size, *, uniforms=None, textures=None, threads=None,
                        loop_budget=None, mask=None):
-        """Every output (one (H, W, 4) float32 image per ``layout(location)``)."""
-        return self._planes(size, uniforms, textures, threads, loop_budget, mask)[:-1]
+        """Every output, one (H, W, 4) image per ``layout(location)``: float32, or int32 /
+        uint32 for an ``int`` / ``uint`` output (exact, as GL's integer attachments)."""
+        planes = self._planes(size, uniforms, textures, threads, loop_budget, mask)
+        return [self._typed(k, planes[k]) for k in range(len(self.outputs))]
+
+    def _typed(self, k, plane):
+        """Output k's plane in its type: integer outputs are stored as their bits."""
+        dt = self._out_dtypes[k]
+        return plane if dt == np.float32 else plane.view(dt)
+
+    def _float_output(self, what):
+        if self._out_dtypes and self._out_dtypes[0] != np.float32:
+            raise ProgramError(f"{self.filename}: output {self.outputs[0]} is an integer "
+                               f"output; {what} takes a float colour (use render_outputs or "
+                               "draw() without a target)")
 
     def render_with_mask(self, size, *, uniforms=None, textures=None, threads=None,
                          loop_budget=None, mask=None):
         """``(color, written)``: output 0 and the (H, W) bool mask of the pixels written
         (inside ``mask`` if given, and not discarded)."""
         planes = self._planes(size, uniforms, textures, threads, loop_budget, mask)
-        return planes[0], planes[-1, :, :, 0] != 0
+        return self._typed(0, planes[0]), planes[-1, :, :, 0] != 0
 
     def _planes(self, size, uniforms, textures, threads, loop_budget, mask=None):
         # the outputs, then a plane whose channel 0 is 1 where the shader wrote
@@ -752,6 +911,13 @@ class Program:
                 for f in [pool.submit(part, ch) for ch in chunks]:
                     f.result()
         return out
+
+
+_OUT_DTYPES = {"float": np.float32, "int": np.int32, "uint": np.uint32}
+
+
+def module_is_fragment(gen):
+    return gen.m.model == 4           # SPIR-V ExecutionModel Fragment
 
 
 def _chunks(height, k):

@@ -94,23 +94,31 @@ def std140_bytes(program, t, value):
     return bytes(buf)
 
 
-def render_on_llvmpipe(gl, program, size, *, uniforms=None, textures=None):
+def render_on_llvmpipe(gl, program, size, *, uniforms=None, textures=None, outputs=False):
     """Render ``program`` (a :class:`~softgl.compiler.Program`) with llvmpipe: (H, W, 4) float32.
 
     ``uniforms`` as for :meth:`Program.render`; ``textures`` maps sampler
     names to moderngl textures (:meth:`softgl.reference.GLReference.texture`).
+    Every output location gets its own RGBA32F, RGBA32I or RGBA32UI
+    attachment; ``outputs=True`` returns them all, as
+    :meth:`Program.render_outputs` does, else output 0.
     """
     ctx = gl.ctx
     prog = ctx.program(vertex_shader=_vertex_for(program.source), fragment_shader=program.source)
     w, h = size
-    color = ctx.texture((w, h), 4, dtype="f4")
-    fbo = ctx.framebuffer(color_attachments=[color])
+    dtypes = [{np.float32: "f4", np.int32: "i4", np.uint32: "u4"}[d]
+              for d in program._out_dtypes] or ["f4"]
+    # zero-filled at creation: glClear on an integer attachment is undefined
+    attachments = [ctx.texture((w, h), 4, dtype=d, data=bytes(16 * w * h)) for d in dtypes]
+    color = attachments[0]
+    fbo = ctx.framebuffer(color_attachments=attachments)
     buffers = []
     try:
         fbo.use()
         ctx.viewport = (0, 0, w, h)
         ctx.disable(ctx.DEPTH_TEST | ctx.BLEND | ctx.CULL_FACE)
-        fbo.clear(0.0, 0.0, 0.0, 0.0)
+        if dtypes == ["f4"] * len(dtypes):
+            fbo.clear(0.0, 0.0, 0.0, 0.0)
         given = dict(uniforms or {})
         in_blocks = set()
         for k, (inst, t) in enumerate(program._gen.blocks):
@@ -143,12 +151,15 @@ def render_on_llvmpipe(gl, program, size, *, uniforms=None, textures=None):
         vao = ctx.vertex_array(prog, [])
         vao.render(mode=ctx.TRIANGLES, vertices=3)
         ctx.finish()
-        data = np.frombuffer(color.read(), dtype=np.float32).reshape(h, w, 4)[::-1].copy()
+        planes = [np.frombuffer(a.read(), dtype={"f4": np.float32, "i4": np.int32,
+                                                  "u4": np.uint32}[d]).reshape(h, w, 4)[::-1].copy()
+                  for a, d in zip(attachments, dtypes)]
         vao.release()
-        return data
+        return planes if outputs else planes[0]
     finally:
         for b in buffers:
             b.release()
         fbo.release()
-        color.release()
+        for a in attachments:
+            a.release()
         prog.release()

@@ -472,6 +472,7 @@ def shade_fullscreen(target, fragment, uniforms=(), *, blend=None, textures=None
     """
     color = _color_target(target)
     if hasattr(fragment, "render_with_mask"):
+        fragment._float_output("shade_fullscreen")
         mode = _blend_mode(blend)
         height, width = color.shape[:2]
         src, mask = fragment.render_with_mask((width, height), uniforms=dict(uniforms or {}),

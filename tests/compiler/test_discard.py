@@ -1,0 +1,160 @@
+"""``discard`` in a compiled program drawn on a mesh: forward shading in GL's fragment order.
+
+A program that can discard is shaded fragment by fragment in submission
+order (``forward_mesh``); what lies behind a discarded fragment shows
+through.  Checked against llvmpipe drawing the same source, and against
+the visibility-buffer path on programs that discard nothing (the two paths
+must agree bit for bit there).
+"""
+
+import numpy as np
+import pytest
+
+from softgl.compiler import Unsupported, compile_glsl
+from softgl.raster import VisibilityBuffer
+from softgl.transform import look_at, perspective
+
+from .test_mesh import FRAG as MESH_FRAG, VERT as MESH_VERT, _grid, _mvp
+
+VERT = """#version 330
+in vec3 a_pos;
+in vec2 a_uv;
+uniform mat4 u_mvp;
+out vec2 v_uv;
+flat out int v_layer;
+void main() {
+    v_uv = a_uv;
+    v_layer = gl_VertexID / 4;
+    gl_Position = u_mvp * vec4(a_pos, 1.0);
+}
+"""
+
+# an alpha-tested sheet with round holes, larger holes on the layers further back
+FRAG = """#version 330
+in vec2 v_uv;
+flat in int v_layer;
+uniform float u_holes;
+out vec4 color;
+void main() {
+    vec2 g = fract(v_uv * u_holes) - 0.5;
+    if (dot(g, g) < 0.12 + 0.05 * float(v_layer)) discard;
+    color = vec4(v_uv, float(v_layer) * 0.3, 1.0);
+}
+"""
+
+
+def sheets():
+    """Three quads, one behind the other, each larger and shifted: 4 vertices each."""
+    pos, uv, idx = [], [], []
+    for layer, (z, s) in enumerate([(0.0, 1.0), (-0.5, 1.3), (-1.0, 1.6)]):
+        b = len(pos)
+        for x, y in [(-1, -1), (1, -1), (1, 1), (-1, 1)]:
+            pos.append((x * s + 0.2 * layer, y * s, z))
+            uv.append(((x + 1) / 2, (y + 1) / 2))
+        idx += [(b, b + 1, b + 2), (b, b + 2, b + 3)]
+    return np.array(pos, np.float32), np.array(uv, np.float32), np.array(idx, np.int32)
+
+
+def mvp():
+    m = perspective(50.0, 4 / 3, 0.1, 20.0) @ look_at((0.3, 0.4, 3.5), (0, 0, -0.5), (0, 1, 0))
+    return m.astype(np.float32)
+
+
+@pytest.mark.gl
+@pytest.mark.parametrize("backend", ["scalar", "soa"])
+@pytest.mark.parametrize("depth_test", [True, False])
+def test_discard_on_a_mesh_matches_llvmpipe(gl, backend, depth_test):
+    prog = compile_glsl(FRAG, VERT, backend=backend)
+    pos, uv, idx = sheets()
+    m = mvp()
+    attrs = {"a_pos": pos, "a_uv": uv}
+    ours = prog.draw((96, 72), attrs, idx, uniforms={"u_mvp": m.T.reshape(-1), "u_holes": 4.0},
+                     depth_test=depth_test)
+    ref = gl.render_mesh(VERT, FRAG, (96, 72), attrs, idx, depth_test=depth_test,
+                         uniforms={"u_mvp": np.ascontiguousarray(m.T), "u_holes": 4.0})
+    # the holes show the layers behind: all three layers are visible
+    layers = np.unique(np.round(ref[..., 2][ref[..., 3] > 0] / 0.3)).astype(int)
+    assert set(layers) == {0, 1, 2}
+    # and some pixels show nothing at all (a hole in every layer)
+    inside = np.zeros(ref.shape[:2], bool)
+    inside[20:50, 30:70] = True
+    assert (ref[..., 3][inside] == 0).any() or depth_test
+    assert np.abs(ours - ref).max() <= 1e-6
+
+
+@pytest.mark.parametrize("backend", ["scalar", "soa"])
+def test_the_forward_path_equals_the_visibility_buffer_where_nothing_is_discarded(backend):
+    # the mesh test's program (smooth, flat and noperspective varyings, gl_FrontFacing,
+    # gl_FragCoord.z) through both paths: the same coverage, inputs and bits
+    prog = compile_glsl(MESH_FRAG, MESH_VERT, backend=backend)
+    pos, uv, idx = _grid(9)
+    u = {"u_mvp": _mvp().T.reshape(-1), "u_twist": 0.9, "u_light": (0.5, 1.0, 2.0)}
+    attrs = {"a_pos": pos, "a_uv": uv}
+    for depth_test in (True, False):
+        deferred = prog.draw((61, 47), attrs, idx, uniforms=u, depth_test=depth_test)
+        prog._force_forward = True
+        try:
+            forward = prog.draw((61, 47), attrs, idx, uniforms=u, depth_test=depth_test)
+            forward1 = prog.draw((61, 47), attrs, idx, uniforms=u, depth_test=depth_test,
+                                 threads=1)
+        finally:
+            del prog._force_forward
+        assert (deferred[..., 3] > 0).mean() > 0.2
+        np.testing.assert_array_equal(forward, deferred)
+        np.testing.assert_array_equal(forward1, forward)
+
+
+def test_a_discarding_draw_in_a_shared_depth_buffer():
+    # draw 1 (no discard) fills the left half at depth 0.5; draw 2, nearer and full
+    # width, discards its left third: there draw 1's pixels stay, depth included
+    vert = """#version 330
+    in vec2 in_pos;
+    uniform float u_z;
+    void main() { gl_Position = vec4(in_pos, u_z, 1.0); }
+    """
+    frag = """#version 330
+    uniform float u_shade;
+    uniform float u_cut;
+    out vec4 color;
+    void main() {
+        if (gl_FragCoord.x < u_cut) discard;
+        color = vec4(u_shade, 0.0, 0.0, 1.0);
+    }
+    """
+    prog = compile_glsl(frag, vert)
+    size = (12, 4)
+    quad = lambda x0, x1: np.array([(x0, -1), (x1, -1), (x1, 1), (x0, -1), (x1, 1), (x0, 1)],
+                                   np.float32)
+    vis = VisibilityBuffer(*size)
+    target = np.zeros((4, 12, 4), np.float32)
+    prog.draw(size, {"in_pos": quad(-1, 0)}, uniforms={"u_shade": 0.25, "u_z": 0.0, "u_cut": -1.0},
+              target=target, vis=vis)
+    depth_before = vis.depth.copy()
+    prog.draw(size, {"in_pos": quad(-1, 1)}, uniforms={"u_shade": 0.5, "u_z": -0.5, "u_cut": 4.0},
+              target=target, vis=vis, id_base=2)
+    red = target[..., 0]
+    np.testing.assert_array_equal(red[:, :4], 0.25)        # discarded: draw 1 shows
+    np.testing.assert_array_equal(red[:, 4:], 0.5)         # nearer and kept
+    np.testing.assert_array_equal(vis.depth[:, :4], depth_before[:, :4])
+    np.testing.assert_array_equal(vis.depth[:, 4:], np.float32(0.25))
+    assert (vis.tri_id[:, :4] < 2).all() and (vis.tri_id[:, 4:] >= 2).all()
+
+
+def test_discard_with_derivatives_on_a_mesh_is_refused():
+    frag = """#version 330
+    in vec2 v_uv;
+    out vec4 color;
+    void main() {
+        if (fwidth(v_uv.x) > 0.5) discard;
+        color = vec4(v_uv, 0.0, 1.0);
+    }
+    """
+    vert = """#version 330
+    in vec2 a_pos;
+    out vec2 v_uv;
+    void main() { v_uv = a_pos; gl_Position = vec4(a_pos, 0.0, 1.0); }
+    """
+    prog = compile_glsl(frag, vert, backend="soa")
+    pos = np.array([(-1, -1), (1, -1), (1, 1)], np.float32)
+    with pytest.raises(Unsupported, match="discards and takes derivatives"):
+        prog.draw((8, 8), {"a_pos": pos})
