@@ -1,9 +1,14 @@
 """Animations: a time range rendered to a PNG sequence, a GIF or an MP4.
 
 Frames are written atomically (temporary name, then rename), so an
-interrupted run leaves only complete frames.  A GIF or MP4 is assembled
-from a frame folder beside it (``.NAME.frames/``), in frame order, into a
-temporary file that is renamed into place.
+interrupted run leaves only complete frames.  Each frame is converted to 8
+bits as soon as it is rendered and encoded (PNG at zlib level
+``DEFAULT_PNG_LEVEL`` unless ``png_level`` says otherwise) on a writer
+thread while the next frame renders.  A GIF or MP4 is encoded on that
+thread too, frame by frame in order, into a temporary file that is renamed
+into place; its frames are also kept in a folder beside it
+(``.NAME.frames/``) until the video reads back whole, so an interrupted
+run resumes from them.
 
 Nothing lost, nothing mixed, nothing corrupted:
 
@@ -30,6 +35,7 @@ Nothing lost, nothing mixed, nothing corrupted:
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
 import hashlib
 import json
@@ -373,33 +379,123 @@ def renderer_for(scene):
     return Renderer(scene)
 
 
+#: PNG frames are written at this zlib level unless asked otherwise (``png_level``),
+#: with libpng's Sub filter (softgl.image._save_png8): the same pixels as Pillow's
+#: default level 6 in several times less time, for files a few per cent larger.
+DEFAULT_PNG_LEVEL = 1
+
+
+class _FrameWriter:
+    """Encodes and writes frames on a thread of its own while the next frame renders.
+
+    A bounded queue (two frames) keeps memory flat when writing is slower
+    than rendering.  Items are handled in the order given.  An error in the
+    thread is raised in the caller at its next :meth:`put` or at
+    :meth:`close`; :meth:`abort` lets the file being written finish (whole,
+    with its digest) and drops the rest.
+    """
+
+    def __init__(self, handle, depth=2):
+        import queue
+        import threading
+
+        self._handle = handle
+        self._queue = queue.Queue(maxsize=depth)
+        self._error = None
+        self._thread = threading.Thread(target=self._run, name="softgl-frame-writer", daemon=True)
+        self._thread.start()
+
+    def _run(self):
+        while True:
+            item = self._queue.get()
+            if item is None:
+                return
+            if self._error is None:
+                try:
+                    self._handle(*item)
+                except BaseException as exc:       # re-raised in the caller
+                    self._error = exc
+
+    def _check(self):
+        if self._error is not None:
+            raise self._error
+
+    def put(self, *item):
+        self._check()
+        self._queue.put(item)
+
+    def close(self):
+        self._queue.put(None)
+        self._thread.join()
+        self._check()
+
+    def abort(self):
+        import queue
+
+        while True:
+            try:
+                self._queue.get_nowait()
+            except queue.Empty:
+                break
+        self._queue.put(None)
+        self._thread.join()
+
+
 def render_frames(scene, folder: str, times, *, resume=False, progress=True, renderer=None,
-                  overwrite=False) -> list[str]:
+                  overwrite=False, png_level=DEFAULT_PNG_LEVEL, on_frame=None) -> list[str]:
     """Render each time of ``times`` to ``folder/frame_NNNNN.png``; return the paths.
 
     ``resume`` keeps the frames already written for this same animation
     (checked against the folder's record and digests); ``overwrite``
-    discards whatever the folder holds first.
+    discards whatever the folder holds first.  ``png_level``: the frames'
+    zlib level (0-9).  Frames are converted to 8 bits as they are rendered
+    and encoded on a writer thread while the next one renders.
+    ``on_frame(i, rgb8)``, if given, is called on that thread with every
+    frame of the animation in order, kept frames read back from the folder:
+    a video writer takes them from there.
     """
+    from .image import check_png_level, to_uint8
+
+    png_level = check_png_level(png_level)
     todo, log = start_frames(scene, folder, times, resume=resume, overwrite=overwrite)
     paths = [os.path.join(folder, frame_name(i)) for i in range(len(times))]
     bar = _progress(len(paths), len(paths) - len(todo), progress)
-    try:
-        if todo:
-            renderer = renderer or renderer_for(scene)
-        frame = None   # one frame buffer for the whole run: each frame is saved before the next
-        for i in todo:
-            frame = renderer.render(float(times[i]), out=frame)
+
+    def write(i, rgb8):
+        if rgb8 is None:                       # a kept frame, for on_frame
+            import imageio.v2 as iio
+
+            rgb8 = iio.imread(paths[i])
+        else:
             # The digest goes into the log before the frame takes its final name:
             # a run killed in between leaves a digest whose frame is missing
             # (rendered again), never a complete frame without its digest.
-            save_image(paths[i], frame[..., :3], before_replace=lambda tmp, i=i: log.add(i, tmp))
-            if bar is not None:
-                bar.update(1)
-    except KeyboardInterrupt:
-        # Ctrl-C or SIGTERM: each writer removes its own temporary file; this sweeps up
-        # any a signal's timing left (the folder is this run's: start_frames swept it too)
-        remove_partials(folder)
+            save_image(paths[i], rgb8, png_level=png_level,
+                       before_replace=lambda tmp: log.add(i, tmp))
+        if on_frame is not None:
+            on_frame(i, rgb8)
+        if bar is not None and i in rendered:
+            bar.update(1)
+
+    rendered = set(todo)
+    writer = _FrameWriter(write)
+    try:
+        if todo:
+            renderer = renderer or renderer_for(scene)
+        frame = None   # one frame buffer for the whole run: converted before the next render
+        for i in range(len(times)) if on_frame is not None else todo:
+            if i in rendered:
+                frame = renderer.render(float(times[i]), out=frame)
+                writer.put(i, to_uint8(frame[..., :3]))
+            else:
+                writer.put(i, None)
+        writer.close()
+    except BaseException as exc:
+        writer.abort()
+        if isinstance(exc, KeyboardInterrupt):
+            # Ctrl-C or SIGTERM: each writer removes its own temporary file; this sweeps
+            # up any a signal's timing left (the folder is this run's: start_frames swept it)
+            remove_partials(folder)
         raise
     finally:
         if bar is not None:
@@ -409,13 +505,46 @@ def render_frames(scene, folder: str, times, *, resume=False, progress=True, ren
 
 # ----------------------------------------------------------------- video
 
+class _GifWriter:
+    """A GIF written by Pillow: each frame quantized as it arrives, the file written at close.
+
+    Pillow's fast octree quantizer (256 colours per frame, no dithering)
+    takes about 7 ms for a 1280x720 frame where its default median cut,
+    which a GIF of RGB frames gets, takes about 250 ms; the colours are a
+    little coarser (a mean error of about 3/255 against 1.5/255 on the
+    paper's frame).  Frames are kept as palette images, a third of their
+    RGB size.
+    """
+
+    def __init__(self, path, fps):
+        self.path = path
+        self.duration = 1000.0 / fps
+        self.frames = []
+
+    def append_data(self, rgb8):
+        from PIL import Image
+
+        rgb = Image.fromarray(np.ascontiguousarray(np.asarray(rgb8, np.uint8)[..., :3]), "RGB")
+        self.frames.append(rgb.quantize(256, method=Image.Quantize.FASTOCTREE))
+
+    def close(self):
+        frames, self.frames = self.frames, []
+        if frames:
+            frames[0].save(self.path, format="GIF", save_all=True, append_images=frames[1:],
+                           duration=self.duration, loop=0)
+
+
 def _open_writer(tmp, ext, fps):
     import imageio.v2 as iio
 
     if ext == ".gif":
-        return iio.get_writer(tmp, format="GIF", mode="I", duration=1000.0 / fps, loop=0)
+        return _GifWriter(tmp, fps)
+    # x264's "veryfast" preset: about a third of the default preset's CPU time per frame
+    # for a file of about the same size at the same quality setting (the encoder shares
+    # the machine with the renderer, so its CPU time is frame rate)
     return iio.get_writer(tmp, format="FFMPEG", mode="I", fps=fps, codec="libx264",
-                          quality=8, macro_block_size=1, pixelformat="yuv420p")
+                          quality=8, macro_block_size=1, pixelformat="yuv420p",
+                          ffmpeg_params=["-preset", "veryfast"])
 
 
 def _close_quietly(writer):
@@ -448,64 +577,115 @@ def video_frames(path: str, ext: str, fps: float) -> int:
         with Image.open(path) as im:
             if im.format != "GIF":
                 raise ValueError("not a GIF")
-            total_ms = 0
+            # Pillow merges identical consecutive frames into one longer one, and a
+            # GIF's durations are whole centiseconds (1000 / 24 ms is written as 40):
+            # each stored frame stands for its duration over the frame time, to the
+            # nearest whole frame (the truncation loses under 10 ms per stored frame;
+            # summing durations first would lose a frame every 25 at 24 fps)
+            frame_ms = 1000.0 / fps
+            count = 0
             for k in range(im.n_frames):
                 im.seek(k)
                 im.load()
-                total_ms += int(im.info.get("duration", 0) or 0)
-            # Pillow merges identical consecutive frames into one longer one;
-            # GIF durations are whole centiseconds.
-            return int(round(total_ms * fps / 1000.0))
-    import imageio.v2 as iio
+                count += max(1, int(round(int(im.info.get("duration", 0) or 0) / frame_ms)))
+            return count
+    import imageio_ffmpeg
 
-    reader = iio.get_reader(path, format="FFMPEG")
-    try:
-        return int(reader.count_frames())
-    finally:
-        reader.close()
+    # ffmpeg decodes the whole file (a run of its own, waited for: no pipe left open when
+    # the file does not decode)
+    return int(imageio_ffmpeg.count_frames_and_secs(path)[0])
 
 
-def assemble_video(paths, out: str, fps: float, *, folder: str | None = None) -> str:
-    """Write the frames at ``paths`` in order into a GIF or MP4 at ``out``, atomically, and verify it.
+class _WriterFailed(Exception):
+    """An error of the video writer itself (not of the rendering around it)."""
+
+    def __init__(self, exc):
+        super().__init__(str(exc))
+        self.exc = exc
+
+
+@contextlib.contextmanager
+def video_writer(out: str, fps: float, count: int, *, folder: str | None = None):
+    """A GIF or MP4 at ``out`` written atomically and verified: yields ``append(rgb8)``.
 
     The file is read back before it replaces ``out``: it must decode to
-    ``len(paths)`` frames.  Any failure raises :class:`VideoFailed` (one
-    line) and leaves ``out`` as it was and the frames where they are.
+    ``count`` frames.  A failure of the writer raises :class:`VideoFailed`
+    (one line) and leaves ``out`` as it was (and the frames in ``folder``
+    where they are); an exception from the block itself passes unchanged.
     """
-    import imageio.v2 as iio
-
     ext = os.path.splitext(out)[1].lower()
-    where = f"; the {len(paths)} frames are kept in {folder}; rerun with --resume to assemble " \
+    where = f"; the {count} frames are kept in {folder}; rerun with --resume to assemble " \
             f"the video from them" if folder else ""
+    state = {"writer": None, "appended": 0, "in_block": False}
+
+    def append(rgb8):
+        try:
+            state["writer"].append_data(rgb8)
+        except BaseException as exc:
+            raise _WriterFailed(exc) from exc
+        state["appended"] += 1
+
     try:
         with atomic_path(out) as tmp:
-            writer = _open_writer(tmp, ext, fps)
             try:
-                for p in paths:
-                    writer.append_data(iio.imread(p))
+                state["writer"] = _open_writer(tmp, ext, fps)
+            except BaseException as exc:
+                raise _WriterFailed(exc) from exc
+            writer = state["writer"]
+            try:
+                state["in_block"] = True
+                yield append
+                state["in_block"] = False
+            except _WriterFailed:
+                state["in_block"] = False
+                _close_quietly(writer)
+                raise
             except BaseException:
                 _close_quietly(writer)
                 raise
             try:
                 writer.close()
-            except BaseException:
+            except BaseException as exc:
                 _close_quietly(writer)
-                raise
+                raise _WriterFailed(exc) from exc
             try:
                 got = video_frames(tmp, ext, fps)
             except Exception as exc:
                 raise VideoFailed(f"{out} was not written: the {ext[1:].upper()} writer left a file of "
                                   f"{os.path.getsize(tmp)} bytes that does not read back "
                                   f"({_one_line(exc)}; is the disk full?){where}") from None
-            if got != len(paths):
+            if got != count or state["appended"] != count:
                 raise VideoFailed(f"{out} was not written: it reads back with {got} frames, not "
-                                  f"{len(paths)} (is the disk full?){where}")
-    except VideoFailed:
-        raise
-    except OSError as exc:
-        raise VideoFailed(f"{out} was not written: {exc.strerror or _one_line(exc)}{where}") from None
-    except (RuntimeError, ValueError, IOError) as exc:
+                                  f"{count} (is the disk full?){where}")
+    except _WriterFailed as failed:
+        exc = failed.exc
+        if isinstance(exc, (KeyboardInterrupt, SystemExit)):
+            raise exc from None
+        if isinstance(exc, OSError):
+            raise VideoFailed(f"{out} was not written: {exc.strerror or _one_line(exc)}{where}"
+                              ) from None
         raise VideoFailed(f"{out} was not written: {_one_line(exc)}{where}") from None
+    except OSError as exc:
+        if state["in_block"]:
+            raise                                 # the block's own (a frame's disk full, say)
+        raise VideoFailed(f"{out} was not written: {exc.strerror or _one_line(exc)}{where}") from None
+
+
+def assemble_video(paths, out: str, fps: float, *, folder: str | None = None) -> str:
+    """Write the frames at ``paths`` in order into a GIF or MP4 at ``out``, atomically, and verify it.
+
+    See :func:`video_writer`: any failure raises :class:`VideoFailed` (one
+    line) and leaves ``out`` as it was and the frames where they are.
+    """
+    import imageio.v2 as iio
+
+    with video_writer(out, fps, len(paths), folder=folder) as append:
+        for p in paths:
+            try:
+                frame = iio.imread(p)
+            except BaseException as exc:
+                raise _WriterFailed(exc) from exc
+            append(frame)
     return out
 
 
@@ -553,18 +733,26 @@ def plan(scene, out, start, frames, fps):
 
 
 def animate(scene, out: str, *, start: float = 0.0, frames: int = 48, fps: float = 24.0,
-            resume: bool = False, progress: bool = True, overwrite: bool = False) -> str:
+            resume: bool = False, progress: bool = True, overwrite: bool = False,
+            png_level: int = DEFAULT_PNG_LEVEL) -> str:
     """Render ``frames`` frames from time ``start`` at ``fps`` to ``out``.
 
     ``out`` is a folder (PNG sequence), or a ``.gif`` / ``.mp4`` file.
+    ``png_level``: the zlib level of the PNG frames (0-9).
     Returns ``out``.  Raises :class:`OutputBusy`, :class:`AnimationMismatch`
     or :class:`VideoFailed` as the module docstring describes.
     """
     times, folder, is_video = plan(scene, out, start, frames, fps)
     with output_lock(out):
-        paths = render_frames(scene, folder, times, resume=resume, progress=progress,
-                              overwrite=overwrite)
-        if is_video:
-            assemble_video(paths, out, fps, folder=folder)
-            shutil.rmtree(folder, ignore_errors=True)
+        if not is_video:
+            render_frames(scene, folder, times, resume=resume, progress=progress,
+                          overwrite=overwrite, png_level=png_level)
+            return out
+        # the video is encoded as the frames are written (on the writer thread); the
+        # frame folder stays until the video reads back whole, so a rerun can resume
+        with video_writer(out, fps, len(times), folder=folder) as append:
+            render_frames(scene, folder, times, resume=resume, progress=progress,
+                          overwrite=overwrite, png_level=png_level,
+                          on_frame=lambda i, rgb8: append(rgb8))
+        shutil.rmtree(folder, ignore_errors=True)
     return out

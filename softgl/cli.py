@@ -28,7 +28,7 @@ import threading
 import time
 
 from . import config
-from .animate import MAX_FRAMES
+from .animate import DEFAULT_PNG_LEVEL, MAX_FRAMES
 
 EXIT_USAGE = 2
 EXIT_INTERRUPTED = 128 + signal.SIGINT     # 130
@@ -425,13 +425,15 @@ def cmd_animate(args):
                                            resume=args.resume, progress=not args.quiet,
                                            workers=args.workers, dask_address=args.dask,
                                            retries=args.retries, overwrite=args.overwrite,
-                                           connect_timeout=args.connect_timeout)
+                                           connect_timeout=args.connect_timeout,
+                                           png_level=args.png_level)
             except FramesFailed as exc:
                 print(f"softgl: error: {exc}", file=sys.stderr)     # one line per failed frame
                 return 1
         else:
             written = animate(scene, args.out, start=args.start, frames=frames, fps=args.fps,
-                              resume=args.resume, progress=not args.quiet, overwrite=args.overwrite)
+                              resume=args.resume, progress=not args.quiet, overwrite=args.overwrite,
+                              png_level=args.png_level)
     except VideoFailed as exc:
         print(f"softgl: error: {exc}", file=sys.stderr)
         return 1
@@ -520,6 +522,12 @@ def cmd_bench(args):
         # GLSL errors are ValueErrors: one line, exit 2, as for `softgl shader`
         run_glsl_bench(args.glsl, size=args.size, repeat=args.frames, time_s=args.time,
                        scalar=not args.no_scalar, gl=not args.no_gl)
+        return 0
+    if args.animate:
+        from .bench_animate import run_animate_bench
+
+        with _CompileNotice(record=False):
+            run_animate_bench(sizes=[args.size], frames=args.animate, png_level=args.png_level)
         return 0
     with _CompileNotice(record=False):
         run_bench(size=args.size, frames=args.frames, gl=not args.no_gl, still=args.still)
@@ -615,6 +623,9 @@ def build_parser() -> argparse.ArgumentParser:
                     help="discard frames of another animation in the output and start again")
     a.add_argument("--quiet", "-q", action="store_true",
                    help="no progress bar, no word that kernels are being compiled")
+    a.add_argument("--png-level", type=_whole(0, 9, "the level"), default=DEFAULT_PNG_LEVEL,
+                   metavar="N", help="zlib level of the PNG frames, 0 (fastest) to 9 (smallest); "
+                                     f"the pixels are the same (default {DEFAULT_PNG_LEVEL})")
     d = a.add_mutually_exclusive_group()
     d.add_argument("--workers", type=_whole(1, 1024, "workers"), metavar="N",
                    help="render frames in N local processes (dask.distributed LocalCluster)")
@@ -642,7 +653,8 @@ def build_parser() -> argparse.ArgumentParser:
                        epilog="examples:\n  softgl bench\n  softgl bench --size 640x360 --frames 3 --no-gl\n"
                               "  softgl bench --glsl aurora\n"
                               "  softgl bench --glsl scene --size 640x360\n"
-                              "  softgl bench --glsl sea.glsl --size 640x360 --no-scalar")
+                              "  softgl bench --glsl sea.glsl --size 640x360 --no-scalar\n"
+                              "  softgl bench --animate 24")
     b.add_argument("--size", type=_size, default=(1280, 720), metavar="WxH")
     b.add_argument("--frames", type=_whole(1, 1000, "frames"), default=5,
                    help="timed frames per renderer (median reported)")
@@ -656,6 +668,11 @@ def build_parser() -> argparse.ArgumentParser:
     b.add_argument("--time", type=float, default=3.0, help="with --glsl: the shader's time")
     b.add_argument("--no-scalar", action="store_true",
                    help="with --glsl: skip the slow one-pixel-per-call backend")
+    b.add_argument("--animate", type=_whole(1, 1000, "--animate"), default=None, metavar="N",
+                   help="frames per second of rendering N frames alone and of softgl animate "
+                        "writing them to PNGs, a GIF and an MP4")
+    b.add_argument("--png-level", type=_whole(0, 9, "the level"), default=None, metavar="L",
+                   help=f"with --animate: the PNG zlib level (default {DEFAULT_PNG_LEVEL})")
     b.set_defaults(func=cmd_bench)
 
     sh = sub.add_parser("shader", help="render a GLSL fragment shader file (Shadertoy, Book of "

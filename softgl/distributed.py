@@ -51,7 +51,7 @@ from collections import OrderedDict
 
 import numpy as np
 
-from .animate import assemble_video, frame_name, frame_ok, output_lock, plan, start_frames
+from .animate import DEFAULT_PNG_LEVEL, assemble_video, frame_name, frame_ok, output_lock, plan, start_frames
 from .image import atomic_path, save_image, to_uint8
 
 __all__ = ["FramesFailed", "render_animation", "frames_to_render", "float_frame_name"]
@@ -220,11 +220,11 @@ def _scene_data(payload: bytes) -> bytes:
     return payload
 
 
-def _png_bytes(rgb: np.ndarray) -> bytes:
+def _png_bytes(rgb: np.ndarray, level: int) -> bytes:
     from PIL import Image
 
     buf = io.BytesIO()
-    Image.fromarray(to_uint8(rgb), "RGB").save(buf, format="PNG")
+    Image.fromarray(to_uint8(rgb), "RGB").save(buf, format="PNG", compress_level=level)
     return buf.getvalue()
 
 
@@ -236,7 +236,7 @@ def _npy_bytes(frame: np.ndarray) -> bytes:
 
 def render_one(payload: bytes, token: str, index: int, t: float, folder: str, *,
                save_float: bool = False, write: bool = True, numba_threads: int | None = None,
-               frame_hook=None):
+               frame_hook=None, png_level: int = DEFAULT_PNG_LEVEL):
     """Render frame ``index`` (time ``t``) of the pickled scene: the task each worker runs.
 
     With ``write`` the PNG (and ``.npy``) go atomically into ``folder`` and
@@ -255,9 +255,9 @@ def render_one(payload: bytes, token: str, index: int, t: float, folder: str, *,
     if write:
         if save_float:
             save_image(os.path.join(folder, float_frame_name(index)), frame)
-        save_image(os.path.join(folder, frame_name(index)), frame[..., :3])
+        save_image(os.path.join(folder, frame_name(index)), frame[..., :3], png_level=png_level)
         return None
-    return _png_bytes(frame[..., :3]), (_npy_bytes(frame) if save_float else None)
+    return _png_bytes(frame[..., :3], png_level), (_npy_bytes(frame) if save_float else None)
 
 
 # ------------------------------------------------------------- client side
@@ -321,7 +321,8 @@ def render_animation(scene, out, *, start: float = 0.0, frames: int = 48, fps: f
                      client=None, progress: bool = True, retries: int = 2, shared_folder: bool = True,
                      save_float: bool = False, numba_threads: int | None = None,
                      frame_hook=None, overwrite: bool = False,
-                     connect_timeout: float = CONNECT_TIMEOUT_S) -> str:
+                     connect_timeout: float = CONNECT_TIMEOUT_S,
+                     png_level: int = DEFAULT_PNG_LEVEL) -> str:
     """Render ``frames`` frames of ``scene`` from time ``start`` at ``fps`` to ``out``, in parallel.
 
     ``out`` is a folder (PNG sequence), or a ``.gif`` / ``.mp4`` file whose
@@ -368,18 +369,19 @@ def render_animation(scene, out, *, start: float = 0.0, frames: int = 48, fps: f
         from .animate import animate
 
         return animate(scene, out, start=start, frames=frames, fps=fps, resume=resume, progress=progress,
-                       overwrite=overwrite)
+                       overwrite=overwrite, png_level=png_level)
 
     payload, token = _scene_payload(scene)
     with output_lock(out):
         return _render_locked(scene, out, payload, token, times, folder, video, fps, resume, overwrite,
                               workers, dask_address, client, progress, retries, shared_folder,
-                              save_float, numba_threads, frame_hook, given, connect_timeout)
+                              save_float, numba_threads, frame_hook, given, connect_timeout,
+                              png_level)
 
 
 def _render_locked(scene, out, payload, token, times, folder, video, fps, resume, overwrite, workers,
                    dask_address, client, progress, retries, shared_folder, save_float, numba_threads,
-                   frame_hook, given, connect_timeout):
+                   frame_hook, given, connect_timeout, png_level):
     # The frame folder is checked against this animation (and stale temporary
     # files of a killed run removed) before any worker starts.
     todo, log = start_frames(scene, folder, times, resume=resume, overwrite=overwrite)
@@ -400,10 +402,11 @@ def _render_locked(scene, out, payload, token, times, folder, video, fps, resume
         try:
             if todo and conn is None:
                 _run_here(payload, token, times, folder, todo, save_float, retries, frame_hook,
-                          failures, bar, log)
+                          failures, bar, log, png_level)
             elif todo:
                 _run_on_cluster(conn[0], conn[3], payload, token, times, folder, todo, scene,
-                                save_float, retries, shared_folder, frame_hook, failures, bar, log)
+                                save_float, retries, shared_folder, frame_hook, failures, bar, log,
+                                png_level)
         finally:
             if bar is not None:
                 bar.close()
@@ -423,13 +426,13 @@ def _render_locked(scene, out, payload, token, times, folder, video, fps, resume
 
 
 def _run_here(payload, token, times, folder, todo, save_float, retries, frame_hook, failures, bar,
-              log):
+              log, png_level):
     """The same tasks, one after another in this process (no cluster)."""
     for i in todo:
         for _ in range(retries + 1):
             try:
                 render_one(payload, token, i, float(times[i]), folder, save_float=save_float,
-                           frame_hook=frame_hook)
+                           frame_hook=frame_hook, png_level=png_level)
                 log.add(i, os.path.join(folder, frame_name(i)))
                 failures.pop(i, None)
                 break
@@ -440,7 +443,7 @@ def _run_here(payload, token, times, folder, todo, save_float, retries, frame_ho
 
 
 def _run_on_cluster(c, numba_threads, payload, token, times, folder, todo, scene, save_float,
-                    retries, shared_folder, frame_hook, failures, bar, log):
+                    retries, shared_folder, frame_hook, failures, bar, log, png_level):
     from distributed import as_completed
 
     run = uuid.uuid4().hex[:8]
@@ -452,7 +455,8 @@ def _run_on_cluster(c, numba_threads, payload, token, times, folder, todo, scene
         for i in todo:
             f = c.submit(render_one, scene_fut, token, i, float(times[i]), folder,
                          save_float=save_float, write=shared_folder, numba_threads=numba_threads,
-                         frame_hook=frame_hook, key=(f"softgl-frame-{run}", i), pure=False,
+                         frame_hook=frame_hook, png_level=png_level,
+                         key=(f"softgl-frame-{run}", i), pure=False,
                          retries=retries)
             futures[f] = i
         w, h = scene.width, scene.height

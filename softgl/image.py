@@ -58,6 +58,15 @@ def to_uint8(img, *, srgb: bool = False) -> np.ndarray:
     a = _check_image(img)
     if a.dtype == np.uint8:
         return a.copy()
+    if not srgb and a.dtype in (np.float32, np.float64):
+        from .unorm import unorm8
+
+        return unorm8(a)
+    return _to_uint8_numpy(a, srgb)
+
+
+def _to_uint8_numpy(a, srgb):
+    """:func:`to_uint8` in NumPy: any dtype, and the sRGB curve."""
     x = np.clip(np.nan_to_num(np.asarray(a, dtype=np.float64), nan=0.0, posinf=1.0, neginf=0.0),
                 0.0, 1.0)
     if srgb:
@@ -217,8 +226,16 @@ def check_output(path: str | os.PathLike, bit_depth: int | None = None) -> None:
     _output_type(os.fspath(path), bit_depth)
 
 
+def check_png_level(level):
+    """``level`` as a zlib compression level for PNG files (0-9), or a ValueError."""
+    if isinstance(level, bool) or not isinstance(level, (int, np.integer)) or not 0 <= level <= 9:
+        raise ValueError(f"png_level must be a whole number from 0 (fastest, largest) to 9 "
+                         f"(slowest, smallest), got {level!r}")
+    return int(level)
+
+
 def save_image(path: str | os.PathLike, img, *, srgb: bool = False, bit_depth: int | None = None,
-               before_replace=None) -> str:
+               before_replace=None, png_level: int | None = None) -> str:
     """Write an image atomically; returns the path written.
 
     ``bit_depth`` (None: the file type's own, 8 bits, float32 for ``.npy``
@@ -226,11 +243,15 @@ def save_image(path: str | os.PathLike, img, *, srgb: bool = False, bit_depth: i
     ``.tif``/``.tiff``) or 32 (float32: ``.tif``/``.tiff``, ``.exr``,
     ``.npy``).  ``.npy`` keeps the array as it is.  Integer output clamps
     to [0, 1] and rounds to nearest; ``srgb=True`` encodes it with the sRGB
-    curve.  ``before_replace``: see :func:`atomic_path`.
+    curve.  ``before_replace``: see :func:`atomic_path`.  ``png_level``: the
+    zlib level of a PNG file, 0-9 (None: Pillow's default, 6); the pixels
+    are the same at every level (see :func:`_save_png8`).
     """
     path = os.fspath(path)
     a = _check_image(img)
     ext, bit_depth = _output_type(path, bit_depth)
+    options = {} if png_level is None or ext != ".png" else {
+        "compress_level": check_png_level(png_level)}
     if ext == ".npy":
         with atomic_path(path, before_replace=before_replace) as tmp:
             with open(tmp, "wb") as f:
@@ -239,12 +260,17 @@ def save_image(path: str | os.PathLike, img, *, srgb: bool = False, bit_depth: i
     if ext == ".exr":
         _save_exr(path, a, before_replace)
         return path
-    if bit_depth == 8:
-        _save_8bit(path, ext, to_uint8(a, srgb=srgb), before_replace)
+    if bit_depth == 8 and ext == ".png" and png_level is not None:
+        u8 = a if a.dtype == np.uint8 else to_uint8(a, srgb=srgb)
+        _save_png8(path, u8, options["compress_level"], before_replace)
+    elif bit_depth == 8:
+        u8 = a if a.dtype == np.uint8 else to_uint8(a, srgb=srgb)    # Pillow only reads it
+        _save_8bit(path, ext, u8, before_replace, options)
     elif ext == ".png":
         import imagecodecs
 
-        data = imagecodecs.png_encode(np.ascontiguousarray(_drop_lone_channel(to_uint16(a, srgb=srgb))))
+        data = imagecodecs.png_encode(np.ascontiguousarray(_drop_lone_channel(to_uint16(a, srgb=srgb))),
+                                      level=options.get("compress_level"))
         with atomic_path(path, before_replace=before_replace) as tmp:
             with open(tmp, "wb") as f:
                 f.write(data)
@@ -264,7 +290,26 @@ def _drop_lone_channel(a):
     return a[:, :, 0] if a.shape[2] == 1 else a
 
 
-def _save_8bit(path, ext, u8, before_replace):
+def _save_png8(path, u8, level, before_replace):
+    """An 8-bit PNG at zlib ``level`` through libpng (imagecodecs).
+
+    At levels 0-3 every row takes the Sub filter instead of libpng's
+    per-row choice among five: about half Pillow's time at level 1 for a
+    1280x720 frame of the scene, and a file of about the same size (the
+    scene's smooth gradients suit Sub); levels 4-9 keep the adaptive
+    choice.  The pixels are the same either way.
+    """
+    import imagecodecs
+
+    data = np.ascontiguousarray(_drop_lone_channel(u8))
+    filt = imagecodecs.PNG.FILTER.SUB if level <= 3 else None
+    encoded = imagecodecs.png_encode(data, level=level, filter=filt)
+    with atomic_path(path, before_replace=before_replace) as tmp:
+        with open(tmp, "wb") as f:
+            f.write(encoded)
+
+
+def _save_8bit(path, ext, u8, before_replace, options=None):
     from PIL import Image
 
     if u8.shape[2] == 1:
@@ -277,7 +322,7 @@ def _save_8bit(path, ext, u8, before_replace):
             pil = pil.convert("RGB")
     fmt = {".jpg": "JPEG", ".jpeg": "JPEG", ".tif": "TIFF", ".tiff": "TIFF"}.get(ext, ext[1:].upper())
     with atomic_path(path, before_replace=before_replace) as tmp:
-        pil.save(tmp, format=fmt)
+        pil.save(tmp, format=fmt, **(options or {}))
 
 
 EXR_HINT = "pip install 'softgl[exr]' (the openexr package)"

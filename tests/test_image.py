@@ -4,6 +4,7 @@ import os
 
 import numpy as np
 import pytest
+from hypothesis import given, settings, strategies as st
 from PIL import Image
 
 from softgl.image import atomic_path, save_image, srgb_encode, to_uint8
@@ -147,3 +148,20 @@ def test_write_errors_name_the_users_path_not_the_temporary_one(tmp_path, monkey
         save_image(tmp_path / "y.png", np.zeros((2, 2, 3), np.float32))
     assert info.value.filename == str(tmp_path / "y.png") and info.value.errno == 28
     assert os.listdir(tmp_path) == []
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.sampled_from([np.float32, np.float64]), st.integers(1, 5), st.integers(1, 7),
+       st.sampled_from([1, 3, 4]), st.integers(0, 2 ** 32 - 1), st.booleans())
+def test_the_uint8_kernel_equals_the_numpy_conversion(dtype, h, w, c, seed, strided):
+    # values near every rounding boundary k / 255 +- half a step, specials and out-of-range
+    rng = np.random.default_rng(seed)
+    k = rng.integers(0, 256, (h, w, c))
+    x = (k + 0.5 + rng.choice([-1e-7, 0.0, 1e-7, 0.3], (h, w, c))) / 255.0
+    specials = np.array([np.nan, np.inf, -np.inf, -0.0, 0.0, 1.0, -3.0, 7.0, 0.5 / 255.0])
+    x = np.where(rng.random((h, w, c)) < 0.2, rng.choice(specials, (h, w, c)), x).astype(dtype)
+    if strided:
+        x = np.repeat(x, 2, axis=1)[:, ::2]                     # a non-contiguous view
+    from softgl.image import _to_uint8_numpy
+
+    np.testing.assert_array_equal(to_uint8(x), _to_uint8_numpy(x, False))
