@@ -21,3 +21,12 @@ def test_bench_still_runs_and_the_kept_layers_give_the_same_bits():
                           "--size", "96x54", "--frames", "3"],
                          capture_output=True, text=True, check=True, cwd=ROOT).stdout
     assert "same bits: yes" in out, out
+
+
+def test_bench_animate_runs_and_prints_every_format():
+    out = subprocess.run([sys.executable, str(ROOT / "benchmarks" / "bench_animate.py"),
+                          "--size", "48x28", "--frames", "2", "--rounds", "1"],
+                         capture_output=True, text=True, check=True, cwd=ROOT).stdout
+    rows = [line.split() for line in out.splitlines() if line.strip().startswith("48x28")]
+    assert [r[1] for r in rows] == ["render", "png", "gif", "mp4"], out
+    assert all(float(r[2]) > 0 for r in rows), out
