@@ -138,6 +138,7 @@ class CodeGen:
         self.input_decorations = {}   # input name -> its decorations (Flat, NoPerspective)
         self.blocks = []              # uniform blocks: (instance name or "", struct type)
         self.position = None          # the vertex stage's gl_Position
+        self.frag_depth = None        # the fragment stage's gl_FragDepth, if it writes one
         self.outputs = []             # (location, name, Slot)
         self.fn_names = {}
         self.fn_discards = set()
@@ -213,8 +214,11 @@ class CodeGen:
                     if io_name == "gl_Position":
                         self.position = slot
                         continue
+                    if io_name == "gl_FragDepth":
+                        self.frag_depth = slot     # Program.draw tests it after shading
+                        continue
                     if io_name.startswith("gl_"):
-                        continue                   # gl_PointSize, gl_FragDepth: not used
+                        continue                   # gl_PointSize: not used
                     loc = dec.get("Location", [0])[0]
                     self.outputs.append((loc, name, slot))
                 continue

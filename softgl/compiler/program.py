@@ -32,7 +32,7 @@ from .toolchain import GLSLError, to_spirv
 #: raises (a loop that never ends must not hang the process).
 LOOP_BUDGET = 1_000_000
 
-CODEGEN_VERSION = "13"
+CODEGEN_VERSION = "14"
 _lock = threading.Lock()
 
 
@@ -347,7 +347,7 @@ def output_stores(gen, pad, at, float_src, int_src):
     return lines
 
 
-def _mesh_pixel(gen: CodeGen, pad, on_write=()):
+def _mesh_pixel(gen: CodeGen, pad, on_write=(), late_depth=False):
     """The fragment stage at pixel (xx, yy) of triangle t of a draw, written to
     out[:, r, c] unless it discards; ``on_write`` lines follow the stores.
 
@@ -375,7 +375,14 @@ def _mesh_pixel(gen: CodeGen, pad, on_write=()):
                                 lambda n, s=slot: f"S[{s.base_f + n}]",
                                 lambda n, s=slot: f"SI[{s.base_i + n}]")
     lines.append(f"{pad}{main}(U, UI, S, SI, T)")
-    lines.append(f"{pad}if SI[{KILL_SLOT}] == 0:")
+    if late_depth:
+        # gl_FragDepth, clamped to the depth range as GL does, is tested after shading
+        fd = gen.frag_depth.base_f
+        lines += [f"{pad}z = min(max(S[{fd}], np.float32(0.0)), np.float32(1.0))",
+                  f"{pad}if SI[{KILL_SLOT}] == 0 and RT.depth_passes(z, depth[r, c], "
+                  "depth_func):"]
+    else:
+        lines.append(f"{pad}if SI[{KILL_SLOT}] == 0:")
     lines += output_stores(gen, pad + "    ", "r, c", lambda slot, j: f"S[{slot.base_f + j}]",
                            lambda slot, j: f"SI[{slot.base_i + j}]")
     lines += [f"{pad}    {ln}" for ln in on_write]
@@ -407,7 +414,9 @@ def _forward_driver(gen: CodeGen) -> str:
     For programs that ``discard``: a fragment that passes the depth test is
     shaded at once, and only one that survives writes its outputs, its
     depth and its triangle id, so a discarded fragment leaves what was
-    behind it, as in GL.  Thread ``part`` of ``nparts`` owns the tiles
+    behind it, as in GL.  A program that writes ``gl_FragDepth`` is shaded
+    on every covered fragment and tested with that depth afterwards (GL's
+    late depth test).  Thread ``part`` of ``nparts`` owns the tiles
     part, part + nparts, ... of the setup's bins (softgl.raster), whose
     coverage and depth are the rasterizer's: a program that discards
     nothing gives the visibility-buffer path's image bit for bit.
@@ -442,14 +451,16 @@ def _forward_driver(gen: CodeGen) -> str:
              "                r = height - 1 - py",
              "                zb = RT.row_depth_base(zc, zx, zy, py, c_lo)",
              "                yy = np.float64(height - r) - 0.5",
-             "                for c in range(lo, hi + 1):",
-             "                    z = RT.piece_depth(zb, zx32, c - c_lo)",
-             "                    if not RT.depth_passes(z, depth[r, c], depth_func):",
-             "                        continue",
-             "                    xx = np.float64(c) + 0.5"]
+             "                for c in range(lo, hi + 1):"]
+    late = gen.frag_depth is not None
+    if not late:
+        lines += ["                    z = RT.piece_depth(zb, zx32, c - c_lo)",
+                  "                    if not RT.depth_passes(z, depth[r, c], depth_func):",
+                  "                        continue"]
+    lines.append("                    xx = np.float64(c) + 0.5")
     lines += _mesh_pixel(gen, "                    ",
                          on_write=("if depth_write:", "    depth[r, c] = z",
-                                   "tri_id[r, c] = id_base + t"))
+                                   "tri_id[r, c] = id_base + t"), late_depth=late)
     lines.append("    return 0")
     return "\n".join(lines) + "\n\n"
 
@@ -588,7 +599,8 @@ class Program:
         if self.vertex is None:
             raise ProgramError(f"{self.filename}: draw() needs a vertex shader: "
                                "compile_glsl(fragment_src, vertex_src)")
-        forward = bool(self._gen.fn_discards) or self._force_forward
+        forward = bool(self._gen.fn_discards) or self._gen.frag_depth is not None \
+            or self._force_forward
         if forward and getattr(self.module, "SOA_QUADS", False):
             raise Unsupported(f"{self.filename}: a program that discards and takes derivatives "
                               "(dFdx, dFdy, fwidth, texture's implicit level) is shaded one "

@@ -158,3 +158,81 @@ def test_discard_with_derivatives_on_a_mesh_is_refused():
     pos = np.array([(-1, -1), (1, -1), (1, 1)], np.float32)
     with pytest.raises(Unsupported, match="discards and takes derivatives"):
         prog.draw((8, 8), {"a_pos": pos})
+
+
+# sphere impostors: each sphere one camera-facing quad whose fragments write the depth of
+# the sphere's surface, so two intersecting spheres cut each other along a circle
+IMPOSTOR_VERT = """#version 330
+in vec3 a_center;
+in vec2 a_corner;
+in float a_radius;
+uniform mat4 u_proj;
+out vec2 v_uv;
+flat out vec3 v_center;
+flat out float v_radius;
+void main() {
+    v_uv = a_corner;
+    v_center = a_center;
+    v_radius = a_radius;
+    gl_Position = u_proj * vec4(a_center + vec3(a_corner * a_radius, a_radius), 1.0);
+}
+"""
+
+IMPOSTOR_FRAG = """#version 330
+in vec2 v_uv;
+flat in vec3 v_center;
+flat in float v_radius;
+uniform mat4 u_proj;
+out vec4 color;
+void main() {
+    float r2 = dot(v_uv, v_uv);
+    if (r2 > 1.0) discard;
+    float h = sqrt(1.0 - r2);
+    vec3 p = v_center + vec3(v_uv * v_radius, h * v_radius);
+    vec4 clip = u_proj * vec4(p, 1.0);
+    gl_FragDepth = clip.z / clip.w * 0.5 + 0.5;
+    color = vec4(h, v_center.x > 0.0 ? 1.0 : 0.2, r2, 1.0);
+}
+"""
+
+
+def impostors():
+    centers = [(-0.35, 0.0, -3.0), (0.35, 0.1, -3.2), (0.0, -0.2, -3.6)]
+    radii = [0.7, 0.6, 0.9]
+    corners = [(-1, -1), (1, -1), (1, 1), (-1, 1)]
+    c, k, r, idx = [], [], [], []
+    for j, (cen, rad) in enumerate(zip(centers, radii)):
+        for q in corners:
+            c.append(cen)
+            k.append(q)
+            r.append(rad)
+        b = 4 * j
+        idx += [(b, b + 1, b + 2), (b, b + 2, b + 3)]
+    return ({"a_center": np.array(c, np.float32), "a_corner": np.array(k, np.float32),
+             "a_radius": np.array(r, np.float32)}, np.array(idx, np.int32))
+
+
+@pytest.mark.gl
+def test_gl_frag_depth_on_a_mesh_matches_llvmpipe(gl):
+    prog = compile_glsl(IMPOSTOR_FRAG, IMPOSTOR_VERT)
+    attrs, idx = impostors()
+    proj = perspective(45.0, 4 / 3, 0.5, 10.0).astype(np.float32)
+    ours = prog.draw((96, 72), attrs, idx, uniforms={"u_proj": proj.T.reshape(-1)})
+    ref = gl.render_mesh(IMPOSTOR_VERT, IMPOSTOR_FRAG, (96, 72), attrs, idx,
+                         uniforms={"u_proj": np.ascontiguousarray(proj.T)})
+    covered = ref[..., 3] > 0
+    assert covered.mean() > 0.3
+    # the spheres cut each other: both colours of the first two meet inside the overlap
+    assert (ref[..., 1] == 1.0).any() and (np.abs(ref[..., 1] - 0.2) < 1e-6).any()
+    # near a sphere's rim h = sqrt(1 - r2) magnifies the last bits of the interpolated
+    # v_uv (1e-5 there); elsewhere the images agree to float32 rounding
+    d = np.abs(ours - ref).max(-1)
+    assert np.median(d[covered]) < 1e-6
+    off = d > 1e-4
+    # where two surfaces' depths tie to the last bit either may win
+    assert off.mean() < 0.005, off.mean()
+    # without gl_FragDepth the quads' own (flat) depths would decide: a different image
+    flat = compile_glsl(IMPOSTOR_FRAG.replace("gl_FragDepth = ", "float unused = "),
+                        IMPOSTOR_VERT).draw((96, 72), attrs, idx,
+                                            uniforms={"u_proj": proj.T.reshape(-1)})
+    assert (np.abs(flat - ref).max(-1) > 1e-3).mean() > 0.02
