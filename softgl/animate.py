@@ -460,6 +460,7 @@ def render_frames(scene, folder: str, times, *, resume=False, progress=True, ren
     todo, log = start_frames(scene, folder, times, resume=resume, overwrite=overwrite)
     paths = [os.path.join(folder, frame_name(i)) for i in range(len(times))]
     bar = _progress(len(paths), len(paths) - len(todo), progress)
+    rendered = set(todo)
 
     def write(i, rgb8):
         if rgb8 is None:                       # a kept frame, for on_frame
@@ -477,7 +478,6 @@ def render_frames(scene, folder: str, times, *, resume=False, progress=True, ren
         if bar is not None and i in rendered:
             bar.update(1)
 
-    rendered = set(todo)
     writer = _FrameWriter(write)
     try:
         if todo:

@@ -581,8 +581,9 @@ class Program:
         is shaded forward instead, as GL orders fragments: each fragment
         that passes the depth test is shaded in submission order and only
         one that survives writes colour, depth and its triangle id, so what
-        lies behind a discarded fragment shows through (such a program
-        cannot take derivatives on a mesh).
+        lies behind a discarded fragment shows through; one that writes
+        ``gl_FragDepth`` is depth-tested with it after shading.  Such a
+        program cannot take derivatives on a mesh.
 
         Several draws share one depth buffer the way GL's draws into one
         framebuffer do: pass the same ``vis`` (a
@@ -602,9 +603,10 @@ class Program:
         forward = bool(self._gen.fn_discards) or self._gen.frag_depth is not None \
             or self._force_forward
         if forward and getattr(self.module, "SOA_QUADS", False):
-            raise Unsupported(f"{self.filename}: a program that discards and takes derivatives "
-                              "(dFdx, dFdy, fwidth, texture's implicit level) is shaded one "
-                              "fragment at a time on a mesh, without 2x2 quads: not supported")
+            raise Unsupported(f"{self.filename}: a program that discards (or writes "
+                              "gl_FragDepth) and takes derivatives (dFdx, dFdy, fwidth, "
+                              "texture's implicit level) is shaded one fragment at a time on a "
+                              "mesh, without 2x2 quads: not supported")
         width, height = _check_size(*size)
         vg = self.vertex._gen
         attrs = vertex_attributes(vg)
@@ -719,8 +721,7 @@ class Program:
         if forward:
             self._forward(vis, pos, indices, cull_back, depth_test, id_base, setup, cw, cz, front,
                           VARY, vcol, U2, UI2, T2, out, budget, nthreads)
-            return self._finish_draw(out, target, color if target is not None else None, direct,
-                                     vis, id_base, len(indices))
+            return self._finish_draw(out, target, direct, vis, id_base, len(indices))
         run = self.module.shade_mesh
         chunks = _chunks(height, nthreads * 4)
         if self.backend == "soa":
@@ -740,16 +741,16 @@ class Program:
             with concurrent.futures.ThreadPoolExecutor(nthreads) as pool:
                 for f in [pool.submit(part, ch) for ch in chunks]:
                     f.result()
-        return self._finish_draw(out, target, color if target is not None else None, direct,
-                                 vis, id_base, len(indices))
+        return self._finish_draw(out, target, direct, vis, id_base, len(indices))
 
     #: draw() shades forward even when the program never discards (tests compare the paths)
     _force_forward = False
 
-    def _finish_draw(self, out, target, color, direct, vis, id_base, n_tri):
+    def _finish_draw(self, out, target, direct, vis, id_base, n_tri):
         if target is None:
             return self._typed(0, out[0])
         if not direct:
+            color = getattr(target, "color", target)
             ids = vis.tri_id
             won = (ids >= id_base) & (ids < id_base + n_tri)
             np.copyto(color, out[0], where=won[:, :, None])
@@ -757,7 +758,8 @@ class Program:
 
     def _forward(self, vis, pos, indices, cull_back, depth_test, id_base, setup, cw, cz, front,
                  VARY, vcol, U, UI, T, out, budget, nthreads):
-        """Forward shading (``forward_mesh``): GL's per-fragment order, for ``discard``."""
+        """Forward shading (``forward_mesh``): GL's per-fragment order, for ``discard`` and
+        ``gl_FragDepth``."""
         import contextlib
 
         from .. import config

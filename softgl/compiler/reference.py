@@ -106,10 +106,10 @@ def render_on_llvmpipe(gl, program, size, *, uniforms=None, textures=None, outpu
     ctx = gl.ctx
     prog = ctx.program(vertex_shader=_vertex_for(program.source), fragment_shader=program.source)
     w, h = size
-    dtypes = [{np.float32: "f4", np.int32: "i4", np.uint32: "u4"}[d]
-              for d in program._out_dtypes] or ["f4"]
+    dtypes = [np.dtype(d) for d in program._out_dtypes] or [np.dtype(np.float32)]
     # zero-filled at creation: glClear on an integer attachment is undefined
-    attachments = [ctx.texture((w, h), 4, dtype=d, data=bytes(16 * w * h)) for d in dtypes]
+    attachments = [ctx.texture((w, h), 4, dtype=d.str[1:], data=bytes(16 * w * h))
+                   for d in dtypes]   # "f4", "i4", "u4": moderngl's names
     color = attachments[0]
     fbo = ctx.framebuffer(color_attachments=attachments)
     buffers = []
@@ -117,7 +117,7 @@ def render_on_llvmpipe(gl, program, size, *, uniforms=None, textures=None, outpu
         fbo.use()
         ctx.viewport = (0, 0, w, h)
         ctx.disable(ctx.DEPTH_TEST | ctx.BLEND | ctx.CULL_FACE)
-        if dtypes == ["f4"] * len(dtypes):
+        if all(d == np.float32 for d in dtypes):
             fbo.clear(0.0, 0.0, 0.0, 0.0)
         given = dict(uniforms or {})
         in_blocks = set()
@@ -151,8 +151,7 @@ def render_on_llvmpipe(gl, program, size, *, uniforms=None, textures=None, outpu
         vao = ctx.vertex_array(prog, [])
         vao.render(mode=ctx.TRIANGLES, vertices=3)
         ctx.finish()
-        planes = [np.frombuffer(a.read(), dtype={"f4": np.float32, "i4": np.int32,
-                                                  "u4": np.uint32}[d]).reshape(h, w, 4)[::-1].copy()
+        planes = [np.frombuffer(a.read(), dtype=d).reshape(h, w, 4)[::-1].copy()
                   for a, d in zip(attachments, dtypes)]
         vao.release()
         return planes if outputs else planes[0]

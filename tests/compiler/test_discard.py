@@ -75,10 +75,8 @@ def test_discard_on_a_mesh_matches_llvmpipe(gl, backend, depth_test):
     # the holes show the layers behind: all three layers are visible
     layers = np.unique(np.round(ref[..., 2][ref[..., 3] > 0] / 0.3)).astype(int)
     assert set(layers) == {0, 1, 2}
-    # and some pixels show nothing at all (a hole in every layer)
-    inside = np.zeros(ref.shape[:2], bool)
-    inside[20:50, 30:70] = True
-    assert (ref[..., 3][inside] == 0).any() or depth_test
+    # and some pixels inside the sheets show nothing at all (a hole in every layer)
+    assert (ref[20:50, 30:70, 3] == 0).sum() > 50
     assert np.abs(ours - ref).max() <= 1e-6
 
 
@@ -156,7 +154,7 @@ def test_discard_with_derivatives_on_a_mesh_is_refused():
     """
     prog = compile_glsl(frag, vert, backend="soa")
     pos = np.array([(-1, -1), (1, -1), (1, 1)], np.float32)
-    with pytest.raises(Unsupported, match="discards and takes derivatives"):
+    with pytest.raises(Unsupported, match="discards .or writes gl_FragDepth. and takes derivatives"):
         prog.draw((8, 8), {"a_pos": pos})
 
 
