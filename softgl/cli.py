@@ -1,6 +1,7 @@
-"""The ``softgl`` command line: render, animate, bench, shader, info, warmup, cache-clear.
+"""The ``softgl`` command line: render, animate, bench, shader, check, info, warmup, cache-clear.
 
-Every command exits 0 on success.  Bad input (an unknown pass, a size of
+Every command exits 0 on success (``softgl check``: 1 when it found
+something).  Bad input (an unknown pass, a size of
 zero, a NaN time, an empty request, an unreadable height map, a missing
 output folder), whether argparse or the command finds it, gets one line,
 ``softgl: error: <what was wrong, what is expected>``, at most one hint
@@ -483,13 +484,7 @@ def cmd_shader(args):
             print(f"{args.frame + 1} frames of {len(mp.order)} passes in "
                   f"{time.perf_counter() - t0:.2f} s", file=sys.stderr)
         return 0
-    try:
-        with open(args.file, encoding="utf-8") as f:
-            source = f.read()
-    except UnicodeDecodeError:
-        raise UserError(f"{args.file}: not a text file (GLSL source is UTF-8 text)") from None
-    if not source.strip():
-        raise UserError(f"{args.file} is empty: expected a GLSL fragment shader")
+    source = _read_shader(args.file)
     channels = [getattr(args, f"channel{k}") for k in range(4)]
     t0 = time.perf_counter()
     img = render(source, t=args.time, size=args.size, frame=args.frame, mouse=args.mouse,
@@ -502,6 +497,34 @@ def cmd_shader(args):
         print(f"compiled and rendered {args.size[0]}x{args.size[1]} in {elapsed:.2f} s",
               file=sys.stderr)
     return 0
+
+
+def _read_shader(path):
+    try:
+        with open(path, encoding="utf-8") as f:
+            source = f.read()
+    except UnicodeDecodeError:
+        raise UserError(f"{path}: not a text file (GLSL source is UTF-8 text)") from None
+    if not source.strip():
+        raise UserError(f"{path} is empty: expected a GLSL fragment shader")
+    return source
+
+
+def cmd_check(args):
+    from .shadertoy import host_inputs
+    from .compiler import compile_glsl
+
+    if os.path.isdir(args.file):
+        raise UserError(f"{args.file} is a folder: softgl check takes one fragment shader file")
+    source = _read_shader(args.file)
+    prog = compile_glsl(source, filename=os.path.basename(args.file), style=args.style)
+    channels = [getattr(args, f"channel{k}") for k in range(4)]
+    values, textures = host_inputs(prog, t=args.time, size=args.size, frame=args.frame,
+                                   mouse=args.mouse, channels=channels,
+                                   uniforms=dict(args.set or []))
+    report = prog.check(args.size, uniforms=values, textures=textures)
+    print(report.format())
+    return 0 if report.clean else 1
 
 
 def cmd_bench(args):
@@ -564,6 +587,22 @@ def cmd_cache_clear(args):
     n = clear_cache()
     print(f"removed {n} cached kernel files")
     return 0
+
+
+def _shader_inputs(sh):
+    """The options that give a shader file its inputs (softgl shader, softgl check)."""
+    sh.add_argument("--size", type=_size, default=(640, 360), metavar="WxH")
+    sh.add_argument("--time", type=_time, default=0.0, help="iTime / u_time in seconds")
+    sh.add_argument("--frame", type=_whole(0, 10 ** 6, "the frame"), default=0, help="iFrame")
+    sh.add_argument("--mouse", type=_mouse, default=(0.0, 0.0, 0.0, 0.0), metavar="X,Y[,Z,W]",
+                    help="iMouse (u_mouse takes X,Y)")
+    for k in range(4):
+        sh.add_argument(f"--channel{k}", metavar="IMAGE", type=_nonempty("an image file"),
+                        help=f"the image bound to iChannel{k}")
+    sh.add_argument("--set", type=_set_value, action="append", metavar="NAME=VALUE",
+                    help="any other uniform, e.g. --set u_color=1,0.5,0 (repeatable)")
+    sh.add_argument("--style", choices=("auto", "glsl", "shadertoy", "book"), default="auto",
+                    help="how to read the source (default: tell from it)")
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -683,18 +722,7 @@ def build_parser() -> argparse.ArgumentParser:
     sh.add_argument("file", type=_nonempty("a shader file or folder"), help="the fragment shader source, or a Shadertoy multi-pass folder "
                     "(common.glsl, buffer_a.glsl ... image.glsl) or JSON manifest: frames 0 to "
                     "--frame run in order at 60 fps, ending at --time")
-    sh.add_argument("--size", type=_size, default=(640, 360), metavar="WxH")
-    sh.add_argument("--time", type=_time, default=0.0, help="iTime / u_time in seconds")
-    sh.add_argument("--frame", type=_whole(0, 10 ** 6, "the frame"), default=0, help="iFrame")
-    sh.add_argument("--mouse", type=_mouse, default=(0.0, 0.0, 0.0, 0.0), metavar="X,Y[,Z,W]",
-                    help="iMouse (u_mouse takes X,Y)")
-    for k in range(4):
-        sh.add_argument(f"--channel{k}", metavar="IMAGE", type=_nonempty("an image file"),
-                        help=f"the image bound to iChannel{k}")
-    sh.add_argument("--set", type=_set_value, action="append", metavar="NAME=VALUE",
-                    help="any other uniform, e.g. --set u_color=1,0.5,0 (repeatable)")
-    sh.add_argument("--style", choices=("auto", "glsl", "shadertoy", "book"), default="auto",
-                    help="how to read the source (default: tell from it)")
+    _shader_inputs(sh)
     sh.add_argument("--out", "-o", type=_nonempty("a file name"),
                     help=f"output image (.png, ..., .exr, or .npy for the float32 RGBA image); "
                          f"default {DEFAULT_FOLDER}/NAME.png")
@@ -702,6 +730,16 @@ def build_parser() -> argparse.ArgumentParser:
                     help="bits per channel: 8 (default), 16 (.png, .tiff) or 32, float32 (.tiff, .exr)")
     sh.add_argument("-v", "--verbose", action="store_true")
     sh.set_defaults(func=cmd_shader)
+
+    ck = sub.add_parser("check", help="render a GLSL fragment shader with undefined-behaviour "
+                        "checks and report each line that hit one (exit 1 if any)",
+                        formatter_class=argparse.RawDescriptionHelpFormatter,
+                        epilog="examples:\n  softgl check sea.glsl --time 3\n"
+                               "  softgl check sketch.frag --size 320x180 --set u_speed=2\n\n"
+                               "exit status: 0 nothing found, 1 findings, 2 bad input")
+    ck.add_argument("file", type=_nonempty("a shader file"), help="the fragment shader source")
+    _shader_inputs(ck)
+    ck.set_defaults(func=cmd_check)
 
     i = sub.add_parser("info", help="versions, threads, JIT cache location and state",
                        formatter_class=argparse.RawDescriptionHelpFormatter,

@@ -69,9 +69,18 @@ def render(source, *, t=0.0, size=(640, 360), frame=0, mouse=(0.0, 0.0, 0.0, 0.0
     ``channels``: a list or dict (index -> image) for ``iChannel0-3``;
     ``uniforms``: any other uniform by its GLSL name.
     """
+    prog = program or compile(source, filename=filename, style=style)
+    values, textures = host_inputs(prog, t=t, size=size, frame=frame, mouse=mouse, delta=delta,
+                                   channels=channels, uniforms=uniforms)
+    return prog.render(size, uniforms=values, textures=textures)
+
+
+def host_inputs(prog, *, t=0.0, size=(640, 360), frame=0, mouse=(0.0, 0.0, 0.0, 0.0),
+                delta=1.0 / 60.0, channels=None, uniforms=None):
+    """``(uniforms, textures)``: what :func:`render` gives a program for one frame (the
+    style's host uniforms, the channels as textures, black for unbound ``iChannel``)."""
     from .compiler.styles import host_uniforms
 
-    prog = program or compile(source, filename=filename, style=style)
     textures = {}
     sizes = [(0.0, 0.0)] * 4
     chans = dict(enumerate(channels)) if isinstance(channels, (list, tuple)) else dict(channels or {})
@@ -99,7 +108,7 @@ def render(source, *, t=0.0, size=(640, 360), frame=0, mouse=(0.0, 0.0, 0.0, 0.0
     values = host_uniforms(prog.style, prog.uniforms, size=size, time=t, frame=frame,
                            mouse=mouse, delta=delta, channel_sizes=sizes)
     values.update(uniforms or {})
-    return prog.render(size, uniforms=values, textures=textures)
+    return values, textures
 
 
 @dataclasses.dataclass(frozen=True)

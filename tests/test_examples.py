@@ -45,3 +45,22 @@ def test_property_test_example_passes(tmp_path):
               os.path.join(ROOT, "examples", "test_shader_math.py")], tmp_path)
     assert r.returncode == 0, r.stdout + r.stderr
     assert "6 passed" in r.stdout
+
+
+def test_check_example_finds_both_bugs_and_the_fix_checks_clean(tmp_path):
+    out = tmp_path / "check_shader.png"
+    r = _run([os.path.join(ROOT, "examples", "check_shader.py"), str(out)], tmp_path)
+    assert r.returncode == 0, r.stderr
+    assert "sphere.frag: 2 findings in 320x180 pixels" in r.stdout
+    assert "line 9: pow(x, y) with x < 0: 12731 pixels" in r.stdout
+    # the sqrt bug's pixels, counted here: those outside the unit disc
+    x, y = np.meshgrid(np.arange(320, dtype=np.float32) + 0.5,
+                       np.arange(180, dtype=np.float32) + 0.5)
+    px, py = (2 * x - 320) / np.float32(180), (2 * y - 180) / np.float32(180)
+    outside = int((np.float32(1) - (px * px + py * py) < 0).sum())
+    assert f"line 16: sqrt(x) with x < 0: {outside} pixels" in r.stdout
+    # the two bugs are what makes the buggy render NaN, no more and no less
+    assert "NaN pixels in the buggy render: 44883" in r.stdout
+    assert "sphere_fixed.frag: no undefined behaviour found" in r.stdout
+    img = np.asarray(Image.open(out).convert("RGB"), np.float64)
+    assert img.shape == (180, 320, 3) and img.std() > 10

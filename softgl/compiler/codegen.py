@@ -527,9 +527,13 @@ class CodeGen:
                 self.phi_names[ins.result] = names
                 for n, kd in zip(names, t.flat()):
                     self.emit(f"{n} = {_zero(kd)}")
+        self._prologue(f)
         self.loops = []
         self.switches = []
         self._seq(f.entry, stops=set())
+
+    def _prologue(self, f):
+        """After the parameters and locals, before the body: a hook for variants."""
 
     def _return_exprs(self, value_exprs):
         outs = list(value_exprs)

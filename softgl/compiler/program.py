@@ -103,21 +103,31 @@ def compile_glsl(source: str, vertex_src: str | None = None, *, filename: str = 
     return prog
 
 
-def _build(source, stage, filename, backend="scalar", precision="exact"):
-    """glslang, the SPIR-V reader and the code generator: (CodeGen, module, path)."""
+def _build(source, stage, filename, backend="scalar", precision="exact", checked=False):
+    """glslang, the SPIR-V reader and the code generator: (CodeGen, module, path).
+
+    ``checked``: the sanitizer's build (:mod:`.sanitize`) of a fragment shader.
+    """
     from .. import __version__
 
     spirv_src, _ = _for_spirv(source)
     spv = to_spirv(spirv_src, stage, filename)
     tag = "" if backend == "scalar" else f"/{backend}/{precision}"
+    tag += "/checked" if checked else ""
     digest = hashlib.sha256(spv + f"{CODEGEN_VERSION}/{__version__}/{filename}{tag}".encode()
                             ).hexdigest()[:24]
     m = read_module(spv)
-    gen = CodeGen(m, filename)
-    drivers = _driver(gen) if stage == "frag" else _vertex_driver(gen)
+    if checked:
+        from .sanitize import CheckGen
+
+        gen = CheckGen(m, filename)
+        drivers = _driver(gen)
+    else:
+        gen = CodeGen(m, filename)
+        drivers = _driver(gen) if stage == "frag" else _vertex_driver(gen)
     if stage == "frag":
         drivers += _mesh_driver(gen) + _forward_driver(gen)
-    text = gen.generate() + drivers + _function_wrappers(gen)
+    text = gen.generate() + drivers + ("" if checked else _function_wrappers(gen))
     if backend == "soa":
         from .codegen_soa import SoACodeGen
 
@@ -169,6 +179,7 @@ def _driver(gen: CodeGen) -> str:
     lines.append("                continue")
     lines.append(f"            SI[{KILL_SLOT}] = 0")
     lines += ["            " + ln for ln in _global_inits(gen)]
+    lines += ["            " + ln for ln in _pixel_slots(gen)]
     if fc is not None:
         lines.append(f"            S[{fc.base_f}] = np.float32(c) + np.float32(0.5)")
         lines.append(f"            S[{fc.base_f + 1}] = fy")
@@ -347,6 +358,15 @@ def output_stores(gen, pad, at, float_src, int_src):
     return lines
 
 
+def _pixel_slots(gen: CodeGen):
+    """The checked build (:mod:`.sanitize`): which pixel (row r, column c) runs now."""
+    pix = getattr(gen, "pix", None)
+    if pix is None:
+        return []
+    return [f"SI[{pix}] = r * width + c + 1", f"SI[{pix + 1}] = c",
+            f"SI[{pix + 2}] = height - 1 - r"]
+
+
 def _mesh_pixel(gen: CodeGen, pad, on_write=(), late_depth=False):
     """The fragment stage at pixel (xx, yy) of triangle t of a draw, written to
     out[:, r, c] unless it discards; ``on_write`` lines follow the stores.
@@ -357,7 +377,7 @@ def _mesh_pixel(gen: CodeGen, pad, on_write=(), late_depth=False):
     main = gen.fn_names[gen.m.entry]
     lines = barycentric_lines(pad)
     lines.append(f"{pad}SI[{KILL_SLOT}] = 0")
-    lines += [pad + ln for ln in _global_inits(gen)]
+    lines += [pad + ln for ln in _global_inits(gen) + _pixel_slots(gen)]
     fc = gen.inputs.get("gl_FragCoord")
     if fc is not None:
         lines += [f"{pad}S[{fc.base_f}] = np.float32(xx)",
@@ -838,9 +858,15 @@ class Program:
                                f"program has {sorted(self.samplers) or 'none'}")
         return tuple(out)
 
+    #: a list that collects every scratch pair handed out (the sanitizer reads its sites there)
+    _scratch_sink = None
+
     def _scratch(self):
         g = self._gen
-        return np.zeros(max(g.scratch.nf, 1), np.float32), np.zeros(max(g.scratch.ni, 2), np.int32)
+        S, SI = np.zeros(max(g.scratch.nf, 1), np.float32), np.zeros(max(g.scratch.ni, 2), np.int32)
+        if self._scratch_sink is not None:
+            self._scratch_sink.append((S, SI))
+        return S, SI
 
     # -- rendering
     def render(self, size, *, uniforms=None, textures=None, threads=None, loop_budget=None,
@@ -880,6 +906,25 @@ class Program:
         (inside ``mask`` if given, and not discarded)."""
         planes = self._planes(size, uniforms, textures, threads, loop_budget, mask)
         return self._typed(0, planes[0]), planes[-1, :, :, 0] != 0
+
+    def check(self, size, attributes=None, indices=None, *, uniforms=None, textures=None,
+              threads=None, loop_budget=None, **draw_options):
+        """Render with the undefined-behaviour sanitizer's checks compiled in.
+
+        Returns a :class:`~softgl.compiler.sanitize.CheckReport`: per source
+        line, each operation that hit what the GLSL spec leaves undefined or
+        that made a NaN or an infinity from finite inputs, with the number of
+        pixels and one example pixel and its inputs (``str(report)`` prints
+        it).  A fragment-only program runs full screen as :meth:`render`
+        does; a vertex + fragment program takes :meth:`draw`'s arguments and
+        checks its fragment stage.  The checked build is a separate module,
+        compiled on first use; :meth:`render` and :meth:`draw` keep their
+        speed.
+        """
+        from .sanitize import check
+
+        return check(self, size, attributes, indices, uniforms=uniforms, textures=textures,
+                     threads=threads, loop_budget=loop_budget, **draw_options)
 
     def _planes(self, size, uniforms, textures, threads, loop_budget, mask=None):
         # the outputs, then a plane whose channel 0 is 1 where the shader wrote

@@ -66,3 +66,54 @@ def texture_cube_lane(cube, P, dPdx, dPdy, bias):
     """One lane of ``textureCube_quad``: its own lambda from its fine derivatives."""
     return _sampling._cube_lane(cube, P, dPdx, dPdy, bias)
 
+
+
+# ------------------------------------------------ the checked build (softgl.compiler.sanitize)
+
+@kernel
+def hit(S, SI, pix, bi, bf, f0, f1, f2, i0, i1, i2):
+    """Record that a check at site (bi, bf) fired at the current pixel.
+
+    ``SI[pix]`` is the pixel's id (row-major from the top, from 1), ``SI[pix
+    + 1: pix + 3]`` its window x and y.  A site (a source line and a
+    rule) counts each invocation once, and keeps the pixel with the
+    smallest id it fired at (its first invocation there) with the
+    operation's inputs, so the example does not depend on the order threads
+    visit pixels in.
+    """
+    pid = SI[pix]
+    if SI[bi + 1] == pid:
+        return 0
+    SI[bi + 1] = pid
+    if SI[bi] == 0 or pid < SI[bi + 2]:
+        SI[bi + 2] = pid
+        SI[bi + 3] = SI[pix + 1]
+        SI[bi + 4] = SI[pix + 2]
+        S[bf] = f0
+        S[bf + 1] = f1
+        S[bf + 2] = f2
+        SI[bi + 5] = i0
+        SI[bi + 6] = i1
+        SI[bi + 7] = i2
+    SI[bi] += 1
+    return 0
+
+
+@kernel
+def hit_if(cond, S, SI, pix, bi, bf, f0, f1, f2, i0, i1, i2):
+    """:func:`hit` where ``cond`` holds (the checked build's one call per check)."""
+    if cond:
+        hit(S, SI, pix, bi, bf, f0, f1, f2, i0, i1, i2)
+    return 0
+
+
+@kernel
+def hit_nan_or_inf(cond, is_nan, S, SI, pix, nan_bi, nan_bf, inf_bi, inf_bf, f0, f1, f2, i0, i1,
+                   i2):
+    """Where ``cond`` holds: a hit at the NaN site if ``is_nan``, else at the infinity site."""
+    if cond:
+        if is_nan:
+            hit(S, SI, pix, nan_bi, nan_bf, f0, f1, f2, i0, i1, i2)
+        else:
+            hit(S, SI, pix, inf_bi, inf_bf, f0, f1, f2, i0, i1, i2)
+    return 0
