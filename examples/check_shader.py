@@ -6,7 +6,9 @@ A lit sphere written the quick way has two bugs that a GPU hides or shows
 as black speckles: ``sqrt(1.0 - d2)`` outside the disc, and
 ``pow(dot(r, v), 24.0)`` where the highlight's cosine is negative.
 ``Program.check`` names the line, the pixels and an example of each
-(``softgl check FILE`` prints the same); the fixed shader checks clean.
+(``softgl check FILE`` prints the same), ``Program.trace`` shows what
+happened at the example pixel (``softgl debug FILE --pixel X,Y``), and the
+fixed shader checks clean.
 """
 
 import os
@@ -65,6 +67,9 @@ if gl is not None:
     # sqrt bug's pixels black, not NaN, so it hides where a phone GPU might not
     print(f"NaN pixels on llvmpipe: {int(gl_nan.sum())}, all of them NaN in softgl too: "
           f"{bool((gl_nan <= nan).all())}")
+
+# what happened at the pow finding's example pixel: every assignment and call, in order
+print(buggy.trace(report.findings[0].example, size, uniforms=u))
 
 fixed = softgl.compile_glsl(FIXED, filename="sphere_fixed.frag")
 again = fixed.check(size, uniforms=u)

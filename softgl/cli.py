@@ -1,4 +1,5 @@
-"""The ``softgl`` command line: render, animate, bench, shader, check, info, warmup, cache-clear.
+"""The ``softgl`` command line: render, animate, bench, shader, check, debug, info, warmup,
+cache-clear.
 
 Every command exits 0 on success (``softgl check``: 1 when it found
 something).  Bad input (an unknown pass, a size of
@@ -489,7 +490,8 @@ def cmd_shader(args):
     t0 = time.perf_counter()
     img = render(source, t=args.time, size=args.size, frame=args.frame, mouse=args.mouse,
                  channels=channels, uniforms=dict(args.set or []),
-                 filename=os.path.basename(args.file), style=args.style)
+                 filename=os.path.basename(args.file), style=args.style,
+                 precision=args.precision)
     elapsed = time.perf_counter() - t0
     _save(out, default, img, args.bit_depth)
     print(out)
@@ -510,21 +512,82 @@ def _read_shader(path):
     return source
 
 
-def cmd_check(args):
+def _shader_program(args, command):
+    """``(program, uniforms, textures)`` of ``softgl check`` / ``debug``'s shader file, with
+    the inputs ``softgl shader`` would give it."""
     from .shadertoy import host_inputs
     from .compiler import compile_glsl
 
     if os.path.isdir(args.file):
-        raise UserError(f"{args.file} is a folder: softgl check takes one fragment shader file")
+        raise UserError(f"{args.file} is a folder: softgl {command} takes one fragment shader "
+                        "file")
     source = _read_shader(args.file)
     prog = compile_glsl(source, filename=os.path.basename(args.file), style=args.style)
     channels = [getattr(args, f"channel{k}") for k in range(4)]
     values, textures = host_inputs(prog, t=args.time, size=args.size, frame=args.frame,
                                    mouse=args.mouse, channels=channels,
                                    uniforms=dict(args.set or []))
+    return prog, values, textures
+
+
+def cmd_check(args):
+    prog, values, textures = _shader_program(args, "check")
     report = prog.check(args.size, uniforms=values, textures=textures)
     print(report.format())
     return 0 if report.clean else 1
+
+
+def _pixel(text):
+    try:
+        v = [int(x) for x in text.split(",")]
+    except ValueError:
+        v = []
+    if len(v) != 2 or min(v) < 0:
+        raise argparse.ArgumentTypeError(f"expected X,Y (whole numbers from 0), got {text!r}")
+    return tuple(v)
+
+
+def _identifier(text):
+    import re
+
+    if not re.fullmatch(r"[A-Za-z_]\w*", text):
+        raise argparse.ArgumentTypeError(f"expected a GLSL variable name, got {text!r}")
+    return text
+
+
+def cmd_debug(args):
+    if (args.pixel is None) == (args.var is None):
+        raise UserError("softgl debug takes --pixel X,Y (a trace of one pixel) or --var NAME "
+                        "(a variable's final value over the image)",
+                        "try 'softgl debug --help'")
+    if args.var is not None and args.full:
+        raise UserError("--full is for --pixel traces")
+    if args.pixel is not None and args.out is not None:
+        raise UserError("--out is for --var images; a --pixel trace is printed")
+    name = os.path.splitext(os.path.basename(os.path.normpath(args.file)))[0] or "shader"
+    if args.var is not None:
+        out, default = _out_path(args, f"{name}_{args.var}.png")
+        _check_out_path(out, IMAGE_OUTPUTS, default=default)
+    prog, values, textures = _shader_program(args, "debug")
+    if args.pixel is not None:
+        print(prog.trace(args.pixel, args.size, uniforms=values, textures=textures)
+              .format(full=args.full))
+        return 0
+    import numpy as np
+
+    from .compiler.trace import false_colour
+
+    vals, written = prog.final_values(args.var, args.size, uniforms=values, textures=textures)
+    img, ranges = false_colour(vals, written)
+    n = int(written.sum())
+    for j, (lo, hi) in enumerate(ranges):
+        comp = f"{args.var}" + (f"[{j}]" if len(ranges) > 1 else "")
+        bad = int((written & ~np.isfinite(vals[..., j])).sum())
+        print(f"{comp}: {lo:.7g} to {hi:.7g} over {n} written pixels"
+              + (f", {bad} NaN or infinite" if bad else ""))
+    _save(out, default, img, None)
+    print(out)
+    return 0
 
 
 def cmd_bench(args):
@@ -723,6 +786,9 @@ def build_parser() -> argparse.ArgumentParser:
                     "(common.glsl, buffer_a.glsl ... image.glsl) or JSON manifest: frames 0 to "
                     "--frame run in order at 60 fps, ending at --time")
     _shader_inputs(sh)
+    sh.add_argument("--precision", choices=("highp", "mediump"), default="highp",
+                    help="mediump: a GLSL ES shader's mediump values in half precision, as a "
+                         "phone GPU computes them (default highp: float32)")
     sh.add_argument("--out", "-o", type=_nonempty("a file name"),
                     help=f"output image (.png, ..., .exr, or .npy for the float32 RGBA image); "
                          f"default {DEFAULT_FOLDER}/NAME.png")
@@ -740,6 +806,25 @@ def build_parser() -> argparse.ArgumentParser:
     ck.add_argument("file", type=_nonempty("a shader file"), help="the fragment shader source")
     _shader_inputs(ck)
     ck.set_defaults(func=cmd_check)
+
+    dg = sub.add_parser("debug", help="trace what a GLSL fragment shader did at one pixel, or "
+                        "picture a variable's final value over the image",
+                        formatter_class=argparse.RawDescriptionHelpFormatter,
+                        epilog="examples:\n  softgl debug sea.glsl --pixel 120,40 --time 3\n"
+                               "  softgl debug sea.glsl --var h --out h.png\n\n"
+                               "pixels are in window coordinates: x from the left, y from the "
+                               "bottom\n(gl_FragCoord.xy = x + 0.5, y + 0.5)")
+    dg.add_argument("file", type=_nonempty("a shader file"), help="the fragment shader source")
+    dg.add_argument("--pixel", type=_pixel, metavar="X,Y",
+                    help="print every assignment, call and loop pass at this pixel")
+    dg.add_argument("--full", action="store_true",
+                    help="with --pixel: every loop pass (default: the first and last two)")
+    dg.add_argument("--var", metavar="NAME", type=_identifier,
+                    help="write a false-colour image of this variable's final value")
+    dg.add_argument("--out", "-o", type=_nonempty("a file name"),
+                    help=f"with --var: the image (default {DEFAULT_FOLDER}/FILE_NAME.png)")
+    _shader_inputs(dg)
+    dg.set_defaults(func=cmd_debug)
 
     i = sub.add_parser("info", help="versions, threads, JIT cache location and state",
                        formatter_class=argparse.RawDescriptionHelpFormatter,

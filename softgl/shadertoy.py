@@ -48,28 +48,31 @@ def channel_texture(image):
 _QUAD_FUNCTIONS = re.compile(r"\b(dFdx|dFdy|fwidth)\s*\(")
 
 
-def compile(source, *, filename="<shader>", style="auto", backend=None):
+def compile(source, *, filename="<shader>", style="auto", backend=None, precision="highp"):
     """The :class:`softgl.compiler.Program` of a shader (cached on disk).
 
     ``backend`` None: ``"soa"`` for a shader that calls ``dFdx``, ``dFdy``
-    or ``fwidth`` (they need 2x2 quads), else ``"scalar"``.
+    or ``fwidth`` (they need 2x2 quads), else ``"scalar"``.  ``precision``
+    ``"mediump"``: half-precision mediump values (the scalar backend only).
     """
     from .compiler import compile_glsl
 
     if backend is None:
-        backend = "soa" if _QUAD_FUNCTIONS.search(source) else "scalar"
-    return compile_glsl(source, filename=filename, style=style, backend=backend)
+        backend = "soa" if _QUAD_FUNCTIONS.search(source) and precision != "mediump" \
+            else "scalar"
+    return compile_glsl(source, filename=filename, style=style, backend=backend,
+                        precision=precision)
 
 
 def render(source, *, t=0.0, size=(640, 360), frame=0, mouse=(0.0, 0.0, 0.0, 0.0),
            delta=1.0 / 60.0, channels=None, uniforms=None, filename="<shader>", style="auto",
-           program=None):
+           program=None, precision="highp"):
     """One frame of a shader: an (H, W, 4) float32 image, row 0 at the top.
 
     ``channels``: a list or dict (index -> image) for ``iChannel0-3``;
     ``uniforms``: any other uniform by its GLSL name.
     """
-    prog = program or compile(source, filename=filename, style=style)
+    prog = program or compile(source, filename=filename, style=style, precision=precision)
     values, textures = host_inputs(prog, t=t, size=size, frame=frame, mouse=mouse, delta=delta,
                                    channels=channels, uniforms=uniforms)
     return prog.render(size, uniforms=values, textures=textures)

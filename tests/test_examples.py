@@ -61,6 +61,9 @@ def test_check_example_finds_both_bugs_and_the_fix_checks_clean(tmp_path):
     assert f"line 16: sqrt(x) with x < 0: {outside} pixels" in r.stdout
     # the two bugs are what makes the buggy render NaN, no more and no less
     assert "NaN pixels in the buggy render: 44883" in r.stdout
+    # the trace at the pow finding's example pixel: the highlight's NaN, made in shade()
+    assert "sphere.frag: pixel (151, 179)" in r.stdout
+    assert "call shade(n=" in r.stdout and "spec = nan  (float)" in r.stdout
     assert "sphere_fixed.frag: no undefined behaviour found" in r.stdout
     img = np.asarray(Image.open(out).convert("RGB"), np.float64)
     assert img.shape == (180, 320, 3) and img.std() > 10

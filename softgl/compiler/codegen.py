@@ -535,6 +535,9 @@ class CodeGen:
     def _prologue(self, f):
         """After the parameters and locals, before the body: a hook for variants."""
 
+    def _loop_pass(self, line, count):
+        """At the top of each pass through a loop (``count`` from 1): a hook for variants."""
+
     def _return_exprs(self, value_exprs):
         outs = list(value_exprs)
         for pid in self.ptr_params:
@@ -690,6 +693,7 @@ class CodeGen:
         self.emit("while True:")
         self.indent += 1
         self.emit(f"{count} += 1")
+        self._loop_pass(line, count)
         self.emit(f"if {count} > SI[{BUDGET_SLOT}]:")
         self.emit(f"    raise RuntimeError(\"{self.filename}:{line}: a loop ran past its iteration "
                   f"budget (softgl.compiler.LOOP_BUDGET)\")")

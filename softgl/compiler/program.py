@@ -62,7 +62,10 @@ def compile_glsl(source: str, vertex_src: str | None = None, *, filename: str = 
     :meth:`Program.render`; with ``precision="exact"`` (the default) every
     pixel is bit for bit the scalar backend's, ``precision="fast"`` computes
     sin, cos, exp, exp2, log, log2 and pow with the inline polynomials of
-    :mod:`softgl.glsl.fastmath` (soa only).
+    :mod:`softgl.glsl.fastmath` (soa only).  ``precision="mediump"``
+    (scalar only; :mod:`.mediump`) computes every ``mediump`` value of a
+    GLSL ES shader in IEEE half precision, as a mobile GPU that honours the
+    qualifier does; ``"highp"`` is ``"exact"``.
 
     ``style`` (:mod:`.styles`): ``"glsl"`` for a complete shader
     (``#version 330`` or later, ``300 es``, ``310 es``), ``"shadertoy"``
@@ -86,48 +89,66 @@ def compile_glsl(source: str, vertex_src: str | None = None, *, filename: str = 
 
     if backend not in ("scalar", "soa"):
         raise ValueError(f"backend must be 'scalar' or 'soa', got {backend!r}")
-    if precision not in ("exact", "fast") or (precision == "fast" and backend != "soa"):
-        raise ValueError(f"precision must be 'exact' or, with backend='soa', 'fast'; got "
-                         f"{precision!r}")
+    if precision == "highp":
+        precision = "exact"
+    if precision not in ("exact", "fast", "mediump") or \
+            (precision == "fast" and backend != "soa") or \
+            (precision == "mediump" and backend != "scalar"):
+        raise ValueError(f"precision must be 'exact' (or 'highp'), 'mediump' (scalar backend) "
+                         f"or, with backend='soa', 'fast'; got {precision!r}")
+    variant = "mediump" if precision == "mediump" else None
     user_source = source
     if vertex_src is not None:
         style = "glsl"
     source, style = wrap(source, style)
     gen, mod, path = _build(source, stage, filename, backend if stage == "frag" else "scalar",
-                            precision)
+                            precision, variant)
     prog = Program(source, filename, gen, mod, path, style=style, user_source=user_source)
-    prog.backend, prog.precision = (backend, precision) if stage == "frag" else ("scalar", "exact")
+    prog.backend, prog.precision = (backend, precision) if stage == "frag" else \
+        ("scalar", "mediump" if variant else "exact")
     if vertex_src is not None:
-        vgen, vmod, vpath = _build(vertex_src, "vert", vertex_filename)
+        vgen, vmod, vpath = _build(vertex_src, "vert", vertex_filename, variant=variant)
         prog._attach_vertex(vertex_src, vertex_filename, vgen, vmod)
     return prog
 
 
-def _build(source, stage, filename, backend="scalar", precision="exact", checked=False):
+def _build(source, stage, filename, backend="scalar", precision="exact", variant=None):
     """glslang, the SPIR-V reader and the code generator: (CodeGen, module, path).
 
-    ``checked``: the sanitizer's build (:mod:`.sanitize`) of a fragment shader.
+    ``variant``: ``"check"`` for the sanitizer's build (:mod:`.sanitize`) of a
+    fragment shader, ``("trace", var)`` for the traced build (:mod:`.trace`).
     """
     from .. import __version__
 
     spirv_src, _ = _for_spirv(source)
     spv = to_spirv(spirv_src, stage, filename)
     tag = "" if backend == "scalar" else f"/{backend}/{precision}"
-    tag += "/checked" if checked else ""
+    tag += f"/{variant!r}" if variant is not None else ""
     digest = hashlib.sha256(spv + f"{CODEGEN_VERSION}/{__version__}/{filename}{tag}".encode()
                             ).hexdigest()[:24]
     m = read_module(spv)
-    if checked:
+    if variant == "check":
         from .sanitize import CheckGen
 
         gen = CheckGen(m, filename)
+        drivers = _driver(gen)
+    elif variant == "mediump":
+        from .mediump import MediumpGen
+
+        gen = MediumpGen(m, filename)
+        drivers = _driver(gen) if stage == "frag" else _vertex_driver(gen)
+    elif variant is not None:
+        from .trace import TraceGen
+
+        gen = TraceGen(m, filename, var=variant[1])
         drivers = _driver(gen)
     else:
         gen = CodeGen(m, filename)
         drivers = _driver(gen) if stage == "frag" else _vertex_driver(gen)
     if stage == "frag":
         drivers += _mesh_driver(gen) + _forward_driver(gen)
-    text = gen.generate() + drivers + ("" if checked else _function_wrappers(gen))
+    full = variant in (None, "mediump")         # a whole program, not a debugging build
+    text = gen.generate() + drivers + (_function_wrappers(gen) if full else "")
     if backend == "soa":
         from .codegen_soa import SoACodeGen
 
@@ -359,12 +380,10 @@ def output_stores(gen, pad, at, float_src, int_src):
 
 
 def _pixel_slots(gen: CodeGen):
-    """The checked build (:mod:`.sanitize`): which pixel (row r, column c) runs now."""
-    pix = getattr(gen, "pix", None)
-    if pix is None:
-        return []
-    return [f"SI[{pix}] = r * width + c + 1", f"SI[{pix + 1}] = c",
-            f"SI[{pix + 2}] = height - 1 - r"]
+    """Per pixel (row r, column c), before the shader runs: what a variant build
+    (:mod:`.sanitize`, :mod:`.trace`) sets up, such as which pixel this is."""
+    per_pixel = getattr(gen, "per_pixel", None)
+    return per_pixel() if per_pixel is not None else []
 
 
 def _mesh_pixel(gen: CodeGen, pad, on_write=(), late_depth=False):
@@ -925,6 +944,30 @@ class Program:
 
         return check(self, size, attributes, indices, uniforms=uniforms, textures=textures,
                      threads=threads, loop_budget=loop_budget, **draw_options)
+
+    def trace(self, pixel, size, *, uniforms=None, textures=None, loop_budget=None):
+        """What the shader did at one pixel: a :class:`~softgl.compiler.trace.Trace`.
+
+        ``pixel`` is ``(x, y)`` in window coordinates (``gl_FragCoord.xy`` is
+        ``(x + 0.5, y + 0.5)``, y up from the bottom row).  The trace lists, in
+        execution order, every value given to a variable the source names
+        (with its line and GLSL type), every call with its arguments, every
+        return, and every pass through a loop; ``str(trace)`` is a table.  It
+        runs a separate traced build; :meth:`render` keeps its speed.
+        """
+        from .trace import trace
+
+        return trace(self, pixel, size, uniforms=uniforms, textures=textures,
+                     loop_budget=loop_budget)
+
+    def final_values(self, name, size, *, uniforms=None, textures=None, threads=None,
+                     loop_budget=None):
+        """``(values, written)``: the last value stored to variable ``name`` at every pixel,
+        (H, W, k) float32 (k its components, at most 4), and where it was stored at all."""
+        from .trace import final_values
+
+        return final_values(self, name, size, uniforms=uniforms, textures=textures,
+                            threads=threads, loop_budget=loop_budget)
 
     def _planes(self, size, uniforms, textures, threads, loop_budget, mask=None):
         # the outputs, then a plane whose channel 0 is 1 where the shader wrote

@@ -5,6 +5,8 @@ ordered not-equal, unordered equal), ``OpFRem``, and the texture lookups
 a scalar program can make (explicit level of detail, texel fetches, sizes).
 """
 
+import math
+
 import numpy as np
 
 from .._jit import kernel
@@ -50,6 +52,7 @@ def check_implicit_lod(tex):
 # evaluates 2x2 quads together and passes each lane its quad's values, so a
 # lane gets the bits its quad form gives that lane.
 
+from ..glsl import common as _common  # noqa: E402
 from ..glsl import sampling as _sampling  # noqa: E402
 
 
@@ -117,3 +120,60 @@ def hit_nan_or_inf(cond, is_nan, S, SI, pix, nan_bi, nan_bf, inf_bi, inf_bf, f0,
         else:
             hit(S, SI, pix, inf_bi, inf_bf, f0, f1, f2, i0, i1, i2)
     return 0
+
+
+# ------------------------------------------------ the traced build (softgl.compiler.trace)
+
+@kernel
+def tr_begin(SI, tr, site, n):
+    """Start a record of ``n`` words for ``site`` at the cursor ``SI[tr]``; a trace that
+    would pass the end of SI is cut there (``SI[tr + 2] = 1``)."""
+    c = SI[tr]
+    if c + 2 + n > SI.shape[0] or SI[tr + 2] != 0:
+        SI[tr + 2] = 1
+        SI[tr + 1] = -1
+        return 0
+    SI[c] = site
+    SI[c + 1] = n
+    SI[tr + 1] = c + 2
+    SI[tr] = c + 2 + n
+    return 0
+
+
+@kernel
+def tr_f(SI, tr, k, v):
+    """Word k of the current record: a float, as its bits."""
+    p = SI[tr + 1]
+    if p >= 0:
+        SI[p + k] = _common.floatBitsToInt(v)
+    return 0
+
+
+@kernel
+def tr_i(SI, tr, k, v):
+    """Word k of the current record: an int, uint (its bits) or bool."""
+    p = SI[tr + 1]
+    if p >= 0:
+        SI[p + k] = np.int64(v)          # stored as its low 32 bits
+    return 0
+
+
+# ------------------------------------------------ mediump (precision="mediump")
+
+@kernel
+def f16(x):
+    """``x`` rounded to the nearest IEEE binary16 value (ties to even), as float32.
+
+    Overflow gives infinity (|x| >= 65520, the midpoint above 65504), small
+    values round to half's subnormals (steps of 2^-24); NaN stays NaN.
+    """
+    if x != x:
+        return x
+    a = abs(np.float64(x))
+    if a >= 65520.0:
+        return np.float32(np.inf) if x > 0 else np.float32(-np.inf)
+    if a < 6.103515625e-05:                  # 2^-14: half's subnormals, a fixed step
+        q = 5.960464477539063e-08            # 2^-24
+    else:
+        q = math.ldexp(1.0, math.frexp(a)[1] - 11)
+    return np.float32(np.rint(np.float64(x) / q) * q)

@@ -131,7 +131,29 @@ def _fin(e):
     return f"(({e}) - ({e}) == 0)"
 
 
-class CheckGen(CodeGen):
+class IntConstants:
+    """Integer arguments of the calls a variant build adds, as module-level int64 constants.
+
+    A plain integer argument is typed as its literal value, and Numba would
+    compile and resolve a specialisation of the callee per call site (ten
+    times the compile time for a shader the size of the paper's aurora);
+    NumPy scalars are typed by their type alone.
+    """
+
+    def _init_int_constants(self):
+        self._int_consts = set()
+
+    def _N(self, x):
+        self._int_consts.add(int(x))
+        return f"N{int(x)}"
+
+    def generate(self):
+        # the constants _N named, at the end (the kernels resolve globals when they compile)
+        text = super().generate()
+        return text + "".join(f"N{x} = np.int64({x})\n" for x in sorted(self._int_consts))
+
+
+class CheckGen(IntConstants, CodeGen):
     """The scalar code generator with the sanitizer's checks compiled in."""
 
     def __init__(self, m, filename, **kw):
@@ -140,7 +162,13 @@ class CheckGen(CodeGen):
         self.pix = self.scratch.ni           # the current pixel: id, x, y (the driver sets them)
         self.scratch.ni += 3
         self.const_lines += ["Z = np.float32(0.0)", "ZI = np.int64(0)"]
-        self._int_consts = set()
+        self._init_int_constants()
+
+    def per_pixel(self):
+        """The driver's lines before each invocation: which pixel (row r, column c) runs."""
+        pix = self.pix
+        return [f"SI[{pix}] = r * width + c + 1", f"SI[{pix + 1}] = c",
+                f"SI[{pix + 2}] = height - 1 - r"]
 
     # ------------------------------------------------------------ sites
     def _site(self, ins, rule, message, names=(), kinds=()):
@@ -165,21 +193,9 @@ class CheckGen(CodeGen):
         return ", ".join(fl[:3] + it[:3])
 
     # Every check is one call of the same signature: its condition computed without
-    # branches (``&``, ``|``, ``not``), its offsets and inputs converted to int64 and
-    # float32.  A plain integer argument is typed as its literal value, and Numba would
-    # compile and resolve a specialisation of the callee per site (ten times the
-    # compile time); a branch per check would add a block per check.
+    # branches (``&``, ``|``, ``not``) and its offsets int64 constants (IntConstants).
     def _ints(self, *xs):
-        # module-level int64 constants: NumPy scalars are typed by their type, not value
-        for x in xs:
-            if x not in self._int_consts:
-                self._int_consts.add(x)
-        return ", ".join(f"N{x}" for x in xs)
-
-    def generate(self):
-        # the constants _ints named, at the end (the kernels resolve globals when they compile)
-        text = super().generate()
-        return text + "".join(f"N{x} = np.int64({x})\n" for x in sorted(self._int_consts))
+        return ", ".join(self._N(x) for x in xs)
 
     def _check(self, ins, rule, message, cond, names=(), kinds=(), values=()):
         site = self._site(ins, rule, message, names, kinds)
@@ -428,7 +444,7 @@ def check(prog, size, attributes=None, indices=None, *, uniforms=None, textures=
     with _lock:                    # one check at a time per process: the sink is shared
         checked = prog.__dict__.get("_checked")
         if checked is None:
-            gen, mod, path = _build(prog.source, "frag", prog.filename, checked=True)
+            gen, mod, path = _build(prog.source, "frag", prog.filename, variant="check")
             checked = Program(prog.source, prog.filename, gen, mod, path, style=prog.style)
             if prog.vertex is not None:
                 checked.vertex, checked.attributes = prog.vertex, prog.attributes
