@@ -879,12 +879,16 @@ class Program:
 
     #: a list that collects every scratch pair handed out (the sanitizer reads its sites there)
     _scratch_sink = None
+    #: a function called on every new scratch pair (the traced build sets its cursor there)
+    _scratch_setup = None
 
     def _scratch(self):
         g = self._gen
         S, SI = np.zeros(max(g.scratch.nf, 1), np.float32), np.zeros(max(g.scratch.ni, 2), np.int32)
         if self._scratch_sink is not None:
             self._scratch_sink.append((S, SI))
+        if self._scratch_setup is not None:
+            self._scratch_setup(S, SI)
         return S, SI
 
     # -- rendering
@@ -945,20 +949,23 @@ class Program:
         return check(self, size, attributes, indices, uniforms=uniforms, textures=textures,
                      threads=threads, loop_budget=loop_budget, **draw_options)
 
-    def trace(self, pixel, size, *, uniforms=None, textures=None, loop_budget=None):
+    def trace(self, pixel, size, attributes=None, indices=None, *, uniforms=None,
+              textures=None, loop_budget=None, **draw_options):
         """What the shader did at one pixel: a :class:`~softgl.compiler.trace.Trace`.
 
         ``pixel`` is ``(x, y)`` in window coordinates (``gl_FragCoord.xy`` is
         ``(x + 0.5, y + 0.5)``, y up from the bottom row).  The trace lists, in
         execution order, every value given to a variable the source names
         (with its line and GLSL type), every call with its arguments, every
-        return, and every pass through a loop; ``str(trace)`` is a table.  It
-        runs a separate traced build; :meth:`render` keeps its speed.
+        return, and every pass through a loop; ``str(trace)`` is a table.  A
+        vertex + fragment program takes :meth:`draw`'s arguments and traces
+        each fragment shaded at the pixel.  It runs a separate traced build;
+        :meth:`render` and :meth:`draw` keep their speed.
         """
         from .trace import trace
 
-        return trace(self, pixel, size, uniforms=uniforms, textures=textures,
-                     loop_budget=loop_budget)
+        return trace(self, pixel, size, attributes, indices, uniforms=uniforms,
+                     textures=textures, loop_budget=loop_budget, **draw_options)
 
     def final_values(self, name, size, *, uniforms=None, textures=None, threads=None,
                      loop_budget=None):

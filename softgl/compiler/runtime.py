@@ -126,8 +126,12 @@ def hit_nan_or_inf(cond, is_nan, S, SI, pix, nan_bi, nan_bf, inf_bi, inf_bf, f0,
 
 @kernel
 def tr_begin(SI, tr, site, n):
-    """Start a record of ``n`` words for ``site`` at the cursor ``SI[tr]``; a trace that
-    would pass the end of SI is cut there (``SI[tr + 2] = 1``)."""
+    """Start a record of ``n`` words for ``site`` at the cursor ``SI[tr]`` if this is the
+    traced pixel (``SI[tr + 5]``); a trace that would pass the end of SI is cut there
+    (``SI[tr + 2] = 1``)."""
+    if SI[tr + 5] == 0:                     # not the traced pixel
+        SI[tr + 1] = -1
+        return 0
     c = SI[tr]
     if c + 2 + n > SI.shape[0] or SI[tr + 2] != 0:
         SI[tr + 2] = 1

@@ -31,6 +31,7 @@ from .sanitize import IntConstants
 
 #: int32 words of trace per pixel (4 MiB); a longer trace is cut there and says so
 CAPACITY = 1 << 20
+HEADER = 6
 
 _SCALARS = ("float", "int", "uint", "bool")
 
@@ -79,8 +80,9 @@ class TraceGen(IntConstants, CodeGen):
         super().__init__(m, filename)
         self._init_int_constants()
         if var is None:
-            self.tr = self.scratch.ni        # [cursor, value pointer, cut] then the records
-            self.scratch.ni += 3 + CAPACITY
+            # [cursor, value pointer, cut, target row, target column, recording] then records
+            self.tr = self.scratch.ni
+            self.scratch.ni += HEADER + CAPACITY
         else:
             self.vf = self.scratch.nf
             self.scratch.nf += 5
@@ -92,7 +94,8 @@ class TraceGen(IntConstants, CodeGen):
 
     def per_pixel(self):
         if self.var is None:
-            return [f"SI[{self.tr}] = {self.tr + 3}", f"SI[{self.tr + 2}] = 0"]
+            tr = self.tr          # record at the target pixel only (every fragment there)
+            return [f"SI[{tr + 5}] = 1 if r == SI[{tr + 3}] and c == SI[{tr + 4}] else 0"]
         return [f"S[{self.vf + k}] = np.float32(0.0)" for k in range(5)]
 
     # ------------------------------------------------------------ recording
@@ -121,6 +124,18 @@ class TraceGen(IntConstants, CodeGen):
     def _prologue(self, f):
         self._body = True
         params, values, kinds = [], [], []
+        if f.id == self.m.entry:             # main's "arguments": the shader's inputs
+            for name, slot in self.inputs.items():
+                kf = ki = 0
+                for kind in slot.type.flat():
+                    if kind == "float":
+                        values.append(f"S[{slot.base_f + kf}]")
+                        kf += 1
+                    else:
+                        values.append(f"SI[{slot.base_i + ki}]")
+                        ki += 1
+                    kinds.append(kind)
+                params.append((name, slot.type))
         for pid, pt in f.params:
             t = pt.elem if pt.kind == "pointer" else pt
             if t.kind not in _SCALARS + ("vector", "matrix", "array", "struct"):
@@ -195,7 +210,7 @@ def _scalar(kind, word):
 def decode(gen: TraceGen, SI):
     """The events recorded in a thread's scratch array, and whether the trace was cut."""
     events, depth = [], 0
-    at, end = gen.tr + 3, int(SI[gen.tr])
+    at, end = gen.tr + HEADER, int(SI[gen.tr])
     while at < end:
         site, n = gen.sites[int(SI[at])], int(SI[at + 1])
         words = SI[at + 2:at + 2 + n]
@@ -262,6 +277,9 @@ class Trace:
         """A table; unless ``full``, a loop's passes beyond the first and last ``keep`` are
         summarised in one line."""
         x, y = self.pixel
+        if not self.events:
+            return (f"{self.filename}: pixel ({x}, {y}): no fragment was shaded there (not "
+                    "covered, or masked)")
         out = [f"{self.filename}: pixel ({x}, {y}), gl_FragCoord.xy = ({x + 0.5}, {y + 0.5}): "
                f"{len(self.events)} events" + (" (cut at the trace limit)" if self.truncated
                                                else "")]
@@ -333,8 +351,8 @@ _lock = threading.Lock()
 def _variant(prog, var):
     from .program import Program, ProgramError, _build, module_is_fragment
 
-    if not module_is_fragment(prog._gen) or prog.vertex is not None:
-        raise ProgramError(f"{prog.filename}: trace() runs a full-screen fragment program")
+    if not module_is_fragment(prog._gen):
+        raise ProgramError(f"{prog.filename}: trace() runs fragment shaders")
     builds = prog.__dict__.setdefault("_traced", {})
     with _lock:
         p = builds.get(var)
@@ -342,14 +360,19 @@ def _variant(prog, var):
             gen, mod, path = _build(prog.source, "frag", prog.filename,
                                     variant=("trace", var))
             p = Program(prog.source, prog.filename, gen, mod, path, style=prog.style)
+            if prog.vertex is not None:
+                p.vertex, p.attributes, p.uniforms = prog.vertex, prog.attributes, prog.uniforms
             builds[var] = p
     return p
 
 
-def trace(prog, pixel, size, *, uniforms=None, textures=None, loop_budget=None):
-    """Run ``prog`` at one pixel with recording compiled in: a :class:`Trace`."""
+def trace(prog, pixel, size, attributes=None, indices=None, *, uniforms=None, textures=None,
+          loop_budget=None, **draw_options):
+    """Run ``prog`` with recording compiled in at one pixel: a :class:`Trace`.  A vertex +
+    fragment program takes :meth:`Program.draw`'s arguments and traces every fragment
+    shaded at the pixel, in order."""
     from ..raster import _check_size
-    from .program import LOOP_BUDGET, ProgramError
+    from .program import ProgramError
 
     width, height = _check_size(*size)
     try:
@@ -358,19 +381,38 @@ def trace(prog, pixel, size, *, uniforms=None, textures=None, loop_budget=None):
         raise ProgramError(f"pixel must be (x, y), got {pixel!r}") from None
     if not (0 <= x < width and 0 <= y < height):
         raise ProgramError(f"pixel ({x}, {y}) is outside the {width}x{height} image")
+    if prog.vertex is None and (attributes is not None or indices is not None or draw_options):
+        raise ProgramError(f"{prog.filename}: attributes, indices and draw options are for "
+                           "a vertex + fragment program; this one runs full screen")
     traced = _variant(prog, None)
-    U, UI = traced.pack_uniforms(uniforms)
-    T = traced.bind_textures(textures)
-    r = height - 1 - y
-    mask = np.zeros((height, width), np.uint8)
-    mask[r, x] = 1
-    S, SI = traced._scratch()
-    out = np.zeros((len(traced.outputs) + 1, height, width, 4), np.float32)
-    traced.module.render_rows(r, r + 1, width, height, U, UI, T, S, SI, out,
-                              int(loop_budget or LOOP_BUDGET), mask, 1)
-    events, cut = decode(traced._gen, SI)
-    outputs = {name: tuple(float(v) for v in traced._typed(k, out[k])[r, x])
-               for k, name in enumerate(traced.outputs)}
+    tr, r = traced._gen.tr, height - 1 - y
+    scratches = []
+
+    def setup(S, SI):                      # the cursor, and which pixel to record
+        SI[tr], SI[tr + 3], SI[tr + 4] = tr + HEADER, r, x
+        scratches.append(SI)
+
+    with _lock:                            # the hook is the traced program's, one at a time
+        traced._scratch_setup = setup
+        try:
+            if prog.vertex is None:
+                mask = np.zeros((height, width), bool)
+                mask[r, x] = True
+                planes = traced._planes(size, uniforms, textures, 1, loop_budget, mask)
+                outputs = {name: tuple(float(v) for v in traced._typed(k, planes[k])[r, x])
+                           for k, name in enumerate(traced.outputs)}
+            else:
+                img = traced.draw(size, attributes, indices, uniforms=uniforms,
+                                  textures=textures, loop_budget=loop_budget, **draw_options)
+                color = getattr(img, "color", img)
+                outputs = {traced.outputs[0]: tuple(float(v) for v in color[r, x])}
+        finally:
+            traced._scratch_setup = None
+    events, cut = [], False
+    for SI in scratches:                   # one scratch per part: the target's holds the records
+        e, c = decode(traced._gen, SI)
+        events += e
+        cut |= c
     return Trace(prog.filename, (x, y), events, outputs, cut)
 
 
@@ -381,6 +423,9 @@ def final_values(prog, name, size, *, uniforms=None, textures=None, threads=None
     bool mask of the pixels where something was stored to it."""
     from .program import ProgramError
 
+    if prog.vertex is not None:
+        raise ProgramError(f"{prog.filename}: final_values() runs full-screen programs; "
+                           "trace() a pixel of a draw")
     p = _variant(prog, str(name))
     if not p._gen.var_types:
         raise ProgramError(f"{prog.filename}: no variable named {name!r} is assigned in the "

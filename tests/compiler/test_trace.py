@@ -169,3 +169,51 @@ def test_softgl_debug_prints_a_trace_and_pictures_a_variable(tmp_path):
         res = _softgl("debug", str(src), *bad, cwd=tmp_path)
         assert res.returncode == 2 and says in res.stderr, (bad, res.stderr)
     assert not os.path.exists(tmp_path / "renders")
+
+
+def test_main_shows_the_inputs(prog):
+    t = prog.trace((5, 2), SIZE, uniforms=U)
+    main = t.events[0]
+    assert (main.kind, main.name) == ("call", "main")
+    assert main.value["gl_FragCoord"][:2] == (5.5, 2.5)
+
+
+MESH_VERT = """#version 330
+in vec2 in_pos;
+in float in_t;
+out float v_t;
+void main() {
+    v_t = in_t;
+    gl_Position = vec4(in_pos, 0.5 * in_t, 1.0);
+}
+"""
+
+MESH_FRAG = """#version 330
+in float v_t;
+out vec4 color;
+void main() {
+    float g = v_t * v_t;
+    color = vec4(g, v_t, 0.0, 1.0);
+}
+"""
+
+
+@pytest.mark.parametrize("forward", [False, True])
+def test_a_draw_traces_each_fragment_at_the_pixel(forward, monkeypatch):
+    prog = compile_glsl(MESH_FRAG, MESH_VERT, filename="mesh.frag")
+    monkeypatch.setattr(type(prog), "_force_forward", forward)
+    # two quads over the whole target: the first at z = 0.25, the second (drawn later) at
+    # z = -0.25, nearer
+    quad = np.array([[-1, -1], [1, -1], [1, 1], [-1, -1], [1, 1], [-1, 1]], np.float32)
+    pos = np.concatenate([quad, quad])
+    t = np.array([0.5] * 6 + [-0.5] * 6, np.float32)
+    tr = prog.trace((3, 1), (8, 4), {"in_pos": pos, "in_t": t})
+    mains = [e for e in tr.events if e.kind == "call" and e.name == "main"]
+    gs = tr.assignments("g")
+    # the visibility buffer shades the winning fragment once; forward shading shades both,
+    # in submission order (the nearer one passes the depth test after the first)
+    assert [m.value["v_t"] for m in mains] == ([0.5, -0.5] if forward else [-0.5])
+    assert gs[-1] == 0.25
+    assert tr.outputs["color"] == (0.25, -0.5, 0.0, 1.0)
+    miss = prog.trace((3, 1), (8, 4), {"in_pos": quad[:3] * 0.1, "in_t": t[:3]})
+    assert miss.events == [] and "no fragment was shaded there" in str(miss)
