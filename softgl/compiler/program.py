@@ -96,18 +96,17 @@ def compile_glsl(source: str, vertex_src: str | None = None, *, filename: str = 
             (precision == "mediump" and backend != "scalar"):
         raise ValueError(f"precision must be 'exact' (or 'highp'), 'mediump' (scalar backend) "
                          f"or, with backend='soa', 'fast'; got {precision!r}")
-    variant = "mediump" if precision == "mediump" else None
     user_source = source
     if vertex_src is not None:
         style = "glsl"
     source, style = wrap(source, style)
     gen, mod, path = _build(source, stage, filename, backend if stage == "frag" else "scalar",
-                            precision, variant)
+                            precision)
     prog = Program(source, filename, gen, mod, path, style=style, user_source=user_source)
     prog.backend, prog.precision = (backend, precision) if stage == "frag" else \
-        ("scalar", "mediump" if variant else "exact")
+        ("scalar", "mediump" if precision == "mediump" else "exact")
     if vertex_src is not None:
-        vgen, vmod, vpath = _build(vertex_src, "vert", vertex_filename, variant=variant)
+        vgen, vmod, vpath = _build(vertex_src, "vert", vertex_filename, precision=precision)
         prog._attach_vertex(vertex_src, vertex_filename, vgen, vmod)
     return prog
 
@@ -117,38 +116,42 @@ def _build(source, stage, filename, backend="scalar", precision="exact", variant
 
     ``variant``: ``"check"`` for the sanitizer's build (:mod:`.sanitize`) of a
     fragment shader, ``("trace", var)`` for the traced build (:mod:`.trace`).
+    ``precision="mediump"`` rounds mediump values (:mod:`.mediump`), in the
+    normal build and in either variant, so a mediump program is checked and
+    traced with the values it renders.
     """
     from .. import __version__
 
+    if backend == "scalar" and precision == "fast":
+        precision = "exact"                  # "fast" is the SoA backend's (a variant of one)
     spirv_src, _ = _for_spirv(source)
     spv = to_spirv(spirv_src, stage, filename)
-    tag = "" if backend == "scalar" else f"/{backend}/{precision}"
+    tag = "" if backend == "scalar" and precision == "exact" else f"/{backend}/{precision}"
     tag += f"/{variant!r}" if variant is not None else ""
     digest = hashlib.sha256(spv + f"{CODEGEN_VERSION}/{__version__}/{filename}{tag}".encode()
                             ).hexdigest()[:24]
     m = read_module(spv)
+    kw = {}
     if variant == "check":
-        from .sanitize import CheckGen
+        from .sanitize import CheckGen as cls
+    elif variant is not None:
+        from .trace import TraceGen as cls
 
-        gen = CheckGen(m, filename)
-        drivers = _driver(gen)
-    elif variant == "mediump":
+        kw = dict(var=variant[1])
+    else:
+        cls = CodeGen
+    if precision == "mediump":
         from .mediump import MediumpGen
 
-        gen = MediumpGen(m, filename)
-        drivers = _driver(gen) if stage == "frag" else _vertex_driver(gen)
-    elif variant is not None:
-        from .trace import TraceGen
-
-        gen = TraceGen(m, filename, var=variant[1])
-        drivers = _driver(gen)
-    else:
-        gen = CodeGen(m, filename)
-        drivers = _driver(gen) if stage == "frag" else _vertex_driver(gen)
+        # the variant's own steps first, MediumpGen's rounding under them
+        cls = MediumpGen if cls is CodeGen else type(cls.__name__ + "Mediump",
+                                                     (cls, MediumpGen), {})
+    gen = cls(m, filename, **kw)
+    drivers = _driver(gen) if stage == "frag" else _vertex_driver(gen)
     if stage == "frag":
         drivers += _mesh_driver(gen) + _forward_driver(gen)
-    full = variant in (None, "mediump")         # a whole program, not a debugging build
-    text = gen.generate() + drivers + (_function_wrappers(gen) if full else "")
+    # a debugging build is only rendered, its functions are called through the normal build
+    text = gen.generate() + drivers + ("" if variant else _function_wrappers(gen))
     if backend == "soa":
         from .codegen_soa import SoACodeGen
 
@@ -200,7 +203,7 @@ def _driver(gen: CodeGen) -> str:
     lines.append("                continue")
     lines.append(f"            SI[{KILL_SLOT}] = 0")
     lines += ["            " + ln for ln in _global_inits(gen)]
-    lines += ["            " + ln for ln in _pixel_slots(gen)]
+    lines += ["            " + ln for ln in _per_pixel(gen)]
     if fc is not None:
         lines.append(f"            S[{fc.base_f}] = np.float32(c) + np.float32(0.5)")
         lines.append(f"            S[{fc.base_f + 1}] = fy")
@@ -379,7 +382,7 @@ def output_stores(gen, pad, at, float_src, int_src):
     return lines
 
 
-def _pixel_slots(gen: CodeGen):
+def _per_pixel(gen: CodeGen):
     """Per pixel (row r, column c), before the shader runs: what a variant build
     (:mod:`.sanitize`, :mod:`.trace`) sets up, such as which pixel this is."""
     per_pixel = getattr(gen, "per_pixel", None)
@@ -396,7 +399,7 @@ def _mesh_pixel(gen: CodeGen, pad, on_write=(), late_depth=False):
     main = gen.fn_names[gen.m.entry]
     lines = barycentric_lines(pad)
     lines.append(f"{pad}SI[{KILL_SLOT}] = 0")
-    lines += [pad + ln for ln in _global_inits(gen) + _pixel_slots(gen)]
+    lines += [pad + ln for ln in _global_inits(gen) + _per_pixel(gen)]
     fc = gen.inputs.get("gl_FragCoord")
     if fc is not None:
         lines += [f"{pad}S[{fc.base_f}] = np.float32(xx)",

@@ -444,7 +444,8 @@ def check(prog, size, attributes=None, indices=None, *, uniforms=None, textures=
     with _lock:                    # one check at a time per process: the sink is shared
         checked = prog.__dict__.get("_checked")
         if checked is None:
-            gen, mod, path = _build(prog.source, "frag", prog.filename, variant="check")
+            gen, mod, path = _build(prog.source, "frag", prog.filename,
+                                    precision=prog.precision, variant="check")
             checked = Program(prog.source, prog.filename, gen, mod, path, style=prog.style)
             if prog.vertex is not None:
                 checked.vertex, checked.attributes = prog.vertex, prog.attributes

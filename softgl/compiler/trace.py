@@ -358,7 +358,7 @@ def _variant(prog, var):
         p = builds.get(var)
         if p is None:
             gen, mod, path = _build(prog.source, "frag", prog.filename,
-                                    variant=("trace", var))
+                                    precision=prog.precision, variant=("trace", var))
             p = Program(prog.source, prog.filename, gen, mod, path, style=prog.style)
             if prog.vertex is not None:
                 p.vertex, p.attributes, p.uniforms = prog.vertex, prog.attributes, prog.uniforms

@@ -141,3 +141,24 @@ def test_softgl_shader_precision_mediump(tmp_path):
                         precision="mediump").render((8, 2))
     assert np.isfinite(img).all() and np.array_equal(img, want)
     assert not np.array_equal(img, compile_glsl(src.read_text()).render((8, 2)))
+
+
+def test_a_mediump_program_is_checked_and_traced_at_mediump():
+    """check() and trace() build their variants with the program's own precision: the
+    hash's product overflows half (65504) where float32 has room, and the trace shows the
+    rounded values the render uses."""
+    src = BUILTINS.replace("void main() { color = vec4(b_sin(1.0)); }",
+                           "void main() { float v = b_fract(gl_FragCoord.x);\n"
+                           "              color = vec4(v); }")
+    line = next(k for k, ln in enumerate(src.splitlines(), 1) if "43758.5453" in ln)
+    half = compile_glsl(src, filename="hash.frag", precision="mediump")
+    full = compile_glsl(src, filename="hash.frag")
+    assert full.check((8, 1)).clean
+    [f] = half.check((8, 1)).findings
+    # x * 43758.5453 passes 65520 from x = 1.5 on: every pixel but the first
+    assert (f.line, f.rule, f.pixels) == (line, "inf", 7)
+    x = f32(0.5)                                        # 21879: in half's range
+    assert half.trace((0, 0), (8, 1)).assignments("v") == [float(REFERENCE["b_fract"](x))]
+    assert full.trace((0, 0), (8, 1)).assignments("v") == [float(G.fract(x * f32(43758.5453)))]
+    assert REFERENCE["b_fract"](x) != G.fract(x * f32(43758.5453))
+    assert np.isnan(half.trace((2, 0), (8, 1)).assignments("v")[0])    # fract(inf)
