@@ -474,6 +474,9 @@ def cmd_shader(args):
     if os.path.isdir(args.file) or args.file.lower().endswith(".json"):
         from .shadertoy import MultiPass
 
+        if args.precision != "highp":
+            raise UserError(f"--precision {args.precision} is for one shader file; a "
+                            "multi-pass folder or manifest renders at highp")
         t0 = time.perf_counter()
         mp = MultiPass.from_path(args.file)
         fps = 60.0
@@ -522,7 +525,8 @@ def _shader_program(args, command):
         raise UserError(f"{args.file} is a folder: softgl {command} takes one fragment shader "
                         "file")
     source = _read_shader(args.file)
-    prog = compile_glsl(source, filename=os.path.basename(args.file), style=args.style)
+    prog = compile_glsl(source, filename=os.path.basename(args.file), style=args.style,
+                        precision=args.precision)
     channels = [getattr(args, f"channel{k}") for k in range(4)]
     values, textures = host_inputs(prog, t=args.time, size=args.size, frame=args.frame,
                                    mouse=args.mouse, channels=channels,
@@ -666,6 +670,10 @@ def _shader_inputs(sh):
                     help="any other uniform, e.g. --set u_color=1,0.5,0 (repeatable)")
     sh.add_argument("--style", choices=("auto", "glsl", "shadertoy", "book"), default="auto",
                     help="how to read the source (default: tell from it)")
+    sh.add_argument("--precision", choices=("highp", "mediump", "spec-minimum"), default="highp",
+                    help="mediump: a GLSL ES shader's mediump values in half precision, as a "
+                         "phone GPU computes them; spec-minimum: that, and every built-in at the "
+                         "least accuracy GLSL ES 3.00 allows (default highp: float32)")
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -786,9 +794,6 @@ def build_parser() -> argparse.ArgumentParser:
                     "(common.glsl, buffer_a.glsl ... image.glsl) or JSON manifest: frames 0 to "
                     "--frame run in order at 60 fps, ending at --time")
     _shader_inputs(sh)
-    sh.add_argument("--precision", choices=("highp", "mediump"), default="highp",
-                    help="mediump: a GLSL ES shader's mediump values in half precision, as a "
-                         "phone GPU computes them (default highp: float32)")
     sh.add_argument("--out", "-o", type=_nonempty("a file name"),
                     help=f"output image (.png, ..., .exr, or .npy for the float32 RGBA image); "
                          f"default {DEFAULT_FOLDER}/NAME.png")

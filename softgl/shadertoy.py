@@ -53,12 +53,14 @@ def compile(source, *, filename="<shader>", style="auto", backend=None, precisio
 
     ``backend`` None: ``"soa"`` for a shader that calls ``dFdx``, ``dFdy``
     or ``fwidth`` (they need 2x2 quads), else ``"scalar"``.  ``precision``
-    ``"mediump"``: half-precision mediump values (the scalar backend only).
+    ``"mediump"``: half-precision mediump values, ``"spec-minimum"``: those and
+    the least accurate built-ins GLSL ES 3.00 allows (the scalar backend only).
     """
     from .compiler import compile_glsl
 
     if backend is None:
-        backend = "soa" if _QUAD_FUNCTIONS.search(source) and precision != "mediump" \
+        backend = "soa" if _QUAD_FUNCTIONS.search(source) and \
+            precision not in ("mediump", "spec-minimum") \
             else "scalar"
     return compile_glsl(source, filename=filename, style=style, backend=backend,
                         precision=precision)

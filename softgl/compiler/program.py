@@ -65,7 +65,10 @@ def compile_glsl(source: str, vertex_src: str | None = None, *, filename: str = 
     :mod:`softgl.glsl.fastmath` (soa only).  ``precision="mediump"``
     (scalar only; :mod:`.mediump`) computes every ``mediump`` value of a
     GLSL ES shader in IEEE half precision, as a mobile GPU that honours the
-    qualifier does; ``"highp"`` is ``"exact"``.
+    qualifier does; ``precision="spec-minimum"`` (scalar only;
+    :mod:`.specmin`) does that and computes every operation GLSL ES 3.00's
+    precision table bounds at the least accuracy the table allows, as the
+    worst conformant GPU may; ``"highp"`` is ``"exact"``.
 
     ``style`` (:mod:`.styles`): ``"glsl"`` for a complete shader
     (``#version 330`` or later, ``300 es``, ``310 es``), ``"shadertoy"``
@@ -91,11 +94,11 @@ def compile_glsl(source: str, vertex_src: str | None = None, *, filename: str = 
         raise ValueError(f"backend must be 'scalar' or 'soa', got {backend!r}")
     if precision == "highp":
         precision = "exact"
-    if precision not in ("exact", "fast", "mediump") or \
+    if precision not in ("exact", "fast", "mediump", "spec-minimum") or \
             (precision == "fast" and backend != "soa") or \
-            (precision == "mediump" and backend != "scalar"):
-        raise ValueError(f"precision must be 'exact' (or 'highp'), 'mediump' (scalar backend) "
-                         f"or, with backend='soa', 'fast'; got {precision!r}")
+            (precision in ("mediump", "spec-minimum") and backend != "scalar"):
+        raise ValueError(f"precision must be 'exact' (or 'highp'), 'mediump' or 'spec-minimum' "
+                         f"(scalar backend) or, with backend='soa', 'fast'; got {precision!r}")
     user_source = source
     if vertex_src is not None:
         style = "glsl"
@@ -104,7 +107,7 @@ def compile_glsl(source: str, vertex_src: str | None = None, *, filename: str = 
                             precision)
     prog = Program(source, filename, gen, mod, path, style=style, user_source=user_source)
     prog.backend, prog.precision = (backend, precision) if stage == "frag" else \
-        ("scalar", "mediump" if precision == "mediump" else "exact")
+        ("scalar", precision if precision in ("mediump", "spec-minimum") else "exact")
     if vertex_src is not None:
         vgen, vmod, vpath = _build(vertex_src, "vert", vertex_filename, precision=precision)
         prog._attach_vertex(vertex_src, vertex_filename, vgen, vmod)
@@ -116,7 +119,8 @@ def _build(source, stage, filename, backend="scalar", precision="exact", variant
 
     ``variant``: ``"check"`` for the sanitizer's build (:mod:`.sanitize`) of a
     fragment shader, ``("trace", var)`` for the traced build (:mod:`.trace`).
-    ``precision="mediump"`` rounds mediump values (:mod:`.mediump`), in the
+    ``precision="mediump"`` rounds mediump values (:mod:`.mediump`) and
+    ``"spec-minimum"`` adds the least accurate built-ins (:mod:`.specmin`), in the
     normal build and in either variant, so a mediump program is checked and
     traced with the values it renders.
     """
@@ -140,12 +144,13 @@ def _build(source, stage, filename, backend="scalar", precision="exact", variant
         kw = dict(var=variant[1])
     else:
         cls = CodeGen
-    if precision == "mediump":
+    if precision in ("mediump", "spec-minimum"):
         from .mediump import MediumpGen
+        from .specmin import SpecMinGen
 
-        # the variant's own steps first, MediumpGen's rounding under them
-        cls = MediumpGen if cls is CodeGen else type(cls.__name__ + "Mediump",
-                                                     (cls, MediumpGen), {})
+        # the variant's own steps first, the precision's arithmetic under them
+        base = MediumpGen if precision == "mediump" else SpecMinGen
+        cls = base if cls is CodeGen else type(cls.__name__ + base.__name__[:-3], (cls, base), {})
     gen = cls(m, filename, **kw)
     drivers = _driver(gen) if stage == "frag" else _vertex_driver(gen)
     if stage == "frag":
