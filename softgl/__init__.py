@@ -27,6 +27,7 @@ _EXPORTS = {
     "ColdPlace": "softgl.scenes",
     "OrbitPath": "softgl.scenes",
     "StillCamera": "softgl.scenes",
+    "PostPass": "softgl.scenes",
     "Camera": "softgl.camera",
     "save_image": "softgl.image",
     "to_uint8": "softgl.image",

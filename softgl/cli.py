@@ -200,6 +200,9 @@ def _scene_args(p):
                    metavar="N", help="terrain grid vertices per side, 2 to 4096 (default 256)")
     g.add_argument("--water-resolution", type=_whole(2, 4096, "vertices per side"), default=96, metavar="N",
                    help="water grid vertices per side, 2 to 4096 (default 96)")
+    g.add_argument("--post", action="append", metavar="FILE", type=_nonempty("a shader file"),
+                   help="a GLSL full-screen pass after the others, reading the frame so far "
+                        "through its one sampler2D (repeatable: run in order)")
     g.add_argument("--eye", type=_vec3, metavar="X,Y,Z", help="a still camera at this position")
     g.add_argument("--target", type=_vec3, metavar="X,Y,Z", help="what a still camera looks at")
 
@@ -213,6 +216,15 @@ def _make_scene(args, **overrides):
         base = Camera()
         kw["camera"] = Camera(eye=args.eye or base.eye, target=args.target or (0.0, 0.5, -4.0))
     passes = PASSES if args.passes is None else args.passes
+    post = []
+    for path in getattr(args, "post", None) or []:
+        from .scenes import PostPass
+
+        if os.path.isdir(path):
+            raise UserError(f"--post {path} is a folder: give a fragment shader file")
+        post.append(PostPass(_read_shader(path), filename=os.path.basename(path)))
+    if post:
+        kw["post"] = post
     params = dict(width=args.size[0], height=args.size[1], seed=args.seed,
                   height_map=args.height_map, normal_map=args.normal_map,
                   terrain_resolution=args.terrain_resolution,

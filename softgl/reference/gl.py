@@ -13,7 +13,6 @@ Conventions are softgl's, converted here and nowhere else:
 from __future__ import annotations
 
 import os
-from dataclasses import dataclass
 
 import numpy as np
 
@@ -47,14 +46,6 @@ def open_reference() -> "GLReference":
             f"cannot open a headless EGL context ({exc}); install the Debian packages "
             "libegl1 libegl-mesa0 libgl1-mesa-dri") from exc
     return GLReference(ctx)
-
-
-@dataclass
-class Mesh:
-    """Vertex attributes (name -> (N, k) float32) and optional (T, 3) indices."""
-
-    attributes: dict
-    indices: np.ndarray | None = None
 
 
 class GLReference:

@@ -2,5 +2,6 @@
 
 from .camera_path import OrbitPath, StillCamera
 from .cold_place import PASSES, ColdPlace, FrameInputs
+from .post import PostPass
 
-__all__ = ["ColdPlace", "FrameInputs", "OrbitPath", "StillCamera", "PASSES"]
+__all__ = ["ColdPlace", "FrameInputs", "OrbitPath", "StillCamera", "PASSES", "PostPass"]

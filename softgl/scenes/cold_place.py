@@ -40,7 +40,7 @@ from ..camera import Camera
 from ..shaders.aurora import DEFAULT_STYLE, PAPER_STYLE, AuroraStyle
 from ..shaders.terrain import TerrainParams, TerrainShading
 from ..shaders.water import WaterParams, swell_bound
-from .camera_path import OrbitPath, StillCamera
+from .camera_path import OrbitPath
 from .maps import as_height_map, as_normal_map, default_height_map, default_normal_map
 
 PASSES = ("reflection", "refraction", "terrain", "water", "sky", "snow")
@@ -154,7 +154,10 @@ class ColdPlace:
     ``seed``.  ``passes`` names the passes that run (see :data:`PASSES`).
     ``shaders="glsl"`` renders the frame from the GLSL originals through
     softgl's compiler (:mod:`softgl.scenes.glsl_frame`) instead of the hand
-    ports ("ports", the default and the fast path).
+    ports ("ports", the default and the fast path).  ``post`` adds the
+    user's own full-screen passes after the paper's, each reading the frame
+    so far as a texture (:mod:`softgl.scenes.post`): GLSL source, an
+    ``@njit`` fragment function or a :class:`~softgl.scenes.post.PostPass`.
     """
 
     width: int = 1280
@@ -175,6 +178,7 @@ class ColdPlace:
     snow_count: int = 200
     snow_intensity: float = 0.65
     shaders: str = "ports"
+    post: tuple = ()
 
     def __post_init__(self):
         self.width, self.height = check_size(self.width, self.height)
@@ -192,6 +196,9 @@ class ColdPlace:
         if self.shaders not in SHADER_SOURCES:
             raise ValueError(f"shaders must be one of {', '.join(SHADER_SOURCES)}, got "
                              f"{self.shaders!r}")
+        from .post import as_post_passes
+
+        self.post = as_post_passes(self.post)
         if self.snow not in SNOW_METHODS:
             raise ValueError(f"snow must be one of {', '.join(SNOW_METHODS)}, got {self.snow!r}")
         for name, lo in (("terrain_resolution", 2), ("water_resolution", 2)):
@@ -228,11 +235,6 @@ class ColdPlace:
             raise ValueError(f"the camera path returned {type(cam).__name__}, not a softgl.Camera")
         return cam
 
-    @property
-    def still(self) -> bool:
-        """True when the camera does not move (static passes can be reused)."""
-        return isinstance(self.camera, Camera) or isinstance(self.camera, StillCamera)
-
     def frame_inputs(self, t) -> FrameInputs:
         t = check_time(t)
         cam = self.camera_at(t)
@@ -255,5 +257,4 @@ class ColdPlace:
         new = object.__new__(ColdPlace)
         new.__dict__.update(self.__dict__)
         new.width, new.height = w, h
-        new.__dict__.pop("_cache", None)
         return new

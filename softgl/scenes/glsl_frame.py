@@ -103,6 +103,16 @@ class GLSLRenderer:
         fi = s.frame_inputs(t)
         with self._lock:
             frame = self._render(fi, timings)
+        if s.post:
+            import time
+
+            from .post import run_post
+
+            t0 = time.perf_counter()
+            frame = run_post(s.post, frame, fi.t)
+            if timings is not None:
+                timings["post"] = time.perf_counter() - t0
+                timings["frame"] += timings["post"]
         if out is not None:
             from ..buffers import out_array
 

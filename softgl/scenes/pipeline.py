@@ -18,7 +18,9 @@ allocated but the returned image).  :meth:`Renderer.render` runs:
 3. **main**: the terrain shaded, the water shaded (reading both targets
    along its reflected and refracted rays, and the aurora along the rays
    that miss the terrain), the sky shaded only where nothing covers it;
-4. **snow**: the paper's post-process over the main framebuffer's colour.
+4. **snow**: the paper's post-process over the main framebuffer's colour;
+5. **post** (``ColdPlace.post``): the user's own passes, in order, each
+   reading the frame so far as a texture (:mod:`softgl.scenes.post`).
 
 Each pass can be switched off through ``ColdPlace.passes``.
 
@@ -47,6 +49,7 @@ from ..shaders import aurora, snow, terrain, water
 from ..texture import Texture2D
 from . import warm
 from .masks import copy_where_ids, id_range_mask, stencil_clear
+from .post import run_post
 
 CLEAR = (0.0, 0.0, 0.0, 1.0)
 
@@ -337,10 +340,15 @@ class Renderer:
         else:
             frame = fb.color.copy()
         t7 = clock()
+        if s.post:
+            frame = run_post(s.post, frame, fi.t, out)
+        t8 = clock()
         if timings is not None:
             timings.update(raster=t1 - t0, reflection=t2 - t1, refraction=t3 - t2,
                            terrain=t4 - t3, water=t5 - t4, sky=t6 - t5, snow=t7 - t6,
-                           frame=t7 - t0)
+                           frame=t8 - t0)
+            if s.post:
+                timings["post"] = t8 - t7
         return frame
 
 

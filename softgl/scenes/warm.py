@@ -28,16 +28,6 @@ import numpy as np
 _started = False
 
 
-def _cache_has_kernels() -> bool:
-    # the sky kernel is the helper's first: if its index holds entries from
-    # these sources, the cache was filled before (an entry for another CPU
-    # only means compiling here, as always); a stale index counts as empty
-    from .._cache import has_fresh_entries
-    from ..shaders import aurora
-
-    return has_fresh_entries(aurora._sky_fast)
-
-
 def _die_with_parent():   # pragma: no cover - runs in the child
     try:
         import ctypes
@@ -58,7 +48,9 @@ def start_helper():
     if os.environ.get("SOFTGL_WARM_HELPER", "1").strip() in ("0", "no", "false", ""):
         return None
     _started = True
-    if _cache_has_kernels():
+    from .. import info
+
+    if info.kernels_cached():
         return None
     try:
         return subprocess.Popen(

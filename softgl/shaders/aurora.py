@@ -38,7 +38,7 @@ Two kernels compute the same image:
 * the **reference** kernel is the obvious scalar port: per pixel, the GLSL's
   loops and built-ins (C library calls) as written, in float64;
 * the **fast** kernel (the default) is float32 and restructured so that LLVM
-  vectorises it (DESIGN.md §6): the pixel loop is innermost over contiguous
+  vectorises it: the pixel loop is innermost over contiguous
   row spans, everything that depends only on the step index, the time and
   the uniforms is a per-frame table (the step heights, the folded weights,
   the displacement's turn), the five octaves are unrolled, the avgCol
@@ -51,8 +51,7 @@ Two kernels compute the same image:
   assembly).
 
 Both agree with llvmpipe running the GLSL far within the project's image
-thresholds (mean abs error about 3e-8, max error under 5e-6 at 160x90);
-``tests/shaders/test_aurora.py`` prints the figures.  The march loop runs
+thresholds (``tests/shaders/test_aurora.py`` prints the figures).  The march loop runs
 two steps per loop body (two independent noise chains for the out-of-order
 core).  Timings are in ``benchmarks/README.md`` (``bench_aurora.py``).
 """

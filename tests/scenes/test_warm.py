@@ -37,6 +37,8 @@ def test_no_helper_when_the_cache_is_warm_or_it_is_switched_off(monkeypatch):
     assert warm.start_helper() is None
     monkeypatch.delenv("SOFTGL_WARM_HELPER")
     monkeypatch.setattr(warm, "_started", False)
-    monkeypatch.setattr(warm, "_cache_has_kernels", lambda: True)
+    from softgl import info
+
+    monkeypatch.setattr(info, "kernels_cached", lambda: True)
     assert warm.start_helper() is None
     assert warm._started   # one decision per process
