@@ -11,9 +11,10 @@ Sections:
   threads   the 1280x720 frame with 1 and 2 threads on both sides (subprocesses:
             NUMBA_NUM_THREADS for softgl, LP_NUM_THREADS for llvmpipe)
   startup   time to the first frame in a fresh process, cold and warm JIT cache
-  memory    peak resident memory of a process rendering 1920x1080 frames
-  scaling   cost against pixel count and against terrain triangle count, as a
-            table and a plot (benchmarks/scaling.png, needs matplotlib)
+  memory    peak resident memory of a process rendering 1280x720 to 3840x2160 frames
+  scaling   cost against pixel count (320x180 to 3840x2160, with the exponent of
+            a power-law fit) and against terrain triangle count, as a table and a
+            plot (benchmarks/scaling.png, needs matplotlib)
 """
 
 from __future__ import annotations
@@ -167,23 +168,29 @@ def section_memory():
             "print(json.dumps(peak_rss_mib()))")
     rows = []
     _child(code.format(w=64, h=36), _env())   # the kernels into the cache: compiling takes memory too
-    for w, h in ((1280, 720), (1920, 1080)):
+    for w, h in ((1280, 720), (1920, 1080), (2560, 1440), (3840, 2160)):
         mb = _child(code.format(w=w, h=h), _env())
-        rows.append([f"{w}x{h}", f"{mb:.0f} MiB"])
-    _print_table(rows, ["size", "peak RSS"])
+        rows.append([f"{w}x{h}", f"{mb:.0f} MiB", f"{mb * 2 ** 20 / (w * h):.0f}"])
+    _print_table(rows, ["size", "peak RSS", "bytes / pixel"])
 
 
 def section_scaling(frames):
     print("\n## Scaling (softgl, ms per frame)")
     pix_rows, tri_rows = [], []
     pix = []
-    for size in ((320, 180), (640, 360), (960, 540), (1280, 720), (1920, 1080)):
+    for size in ((320, 180), (640, 360), (960, 540), (1280, 720), (1920, 1080), (2560, 1440),
+                 (3840, 2160)):
         ours, _ = measure(size, frames, gl=False)
         n = size[0] * size[1]
         pix.append((n, ours["frame"]))
         pix_rows.append([f"{size[0]}x{size[1]}", f"{n}", f"{ours['frame'] * 1e3:.1f}",
                          f"{ours['frame'] * 1e9 / n:.1f}"])
     _print_table(pix_rows, ["size", "pixels", "frame ms", "ns / pixel"])
+    # cost ~ pixels^k: the least-squares slope of log(time) on log(pixels), from 640x360 up
+    # (below it the per-frame fixed costs, geometry and setup, are a large share)
+    big = [(n, t) for n, t in pix if n >= 640 * 360]
+    k = np.polyfit(np.log([n for n, _ in big]), np.log([t for _, t in big]), 1)[0]
+    print(f"\nexponent of pixel count (640x360 to 3840x2160): {k:.2f}")
     tri = []
     for res in (64, 128, 256, 512):
         ours, _ = measure((1280, 720), frames, gl=False, terrain_resolution=res)
