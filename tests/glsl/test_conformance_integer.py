@@ -319,6 +319,25 @@ def _dtypes(kinds):
 
 
 _NAN, _INF = float("nan"), float("inf")
+#: llvmpipe's out-of-range uint(float) depends on the CPU: AVX-512's unsigned conversion
+#: (vcvttps2udq) gives all bits set, the AVX2 path 2^31: (AVX2, AVX-512)
+_BY_ISA = (2 ** 31, UINT_MAX)
+
+
+def _llvmpipe_value(v):
+    """A row's llvmpipe value on this machine's CPU."""
+    if not isinstance(v, tuple):
+        return v
+    import llvmlite.binding as llvm
+
+    return v[1] if llvm.get_host_cpu_features().get("avx512f", False) else v[0]
+
+
+def _llvmpipe_doc(v):
+    """A row's llvmpipe column in docs/conformance.md."""
+    return str(v) if not isinstance(v, tuple) else f"{v[0]} ({v[1]} with AVX-512)"
+
+
 #: spec-undefined inputs: (inputs, softgl, llvmpipe (Mesa 22.3.6, LLVM 15.0.6)), docs table too
 UNDEFINED = [
     _probe("int / 0, INT_MIN / -1", ("int", "int"), "int", "{a0} / {a1}", A.idiv, [
@@ -340,8 +359,8 @@ UNDEFINED = [
         ((_NAN,), 0, INT_MIN), ((_INF,), INT_MAX, INT_MIN), ((-_INF,), INT_MIN, INT_MIN),
         ((3e9,), INT_MAX, INT_MIN), ((-3e9,), INT_MIN, INT_MIN), ((2.0 ** 31,), INT_MAX, INT_MIN)]),
     _probe("uint(float) negative or out of range", ("float",), "uint", "uint({a0})", A.to_uint, [
-        ((-0.5,), 0, 0), ((-1.5,), 0, UINT_MAX), ((-3e9,), 0, 2 ** 31), ((5e9,), UINT_MAX, 2 ** 31),
-        ((2.0 ** 32,), UINT_MAX, 2 ** 31), ((_NAN,), 0, 2 ** 31), ((_INF,), UINT_MAX, 2 ** 31)]),
+        ((-0.5,), 0, 0), ((-1.5,), 0, UINT_MAX), ((-3e9,), 0, _BY_ISA), ((5e9,), UINT_MAX, _BY_ISA),
+        ((2.0 ** 32,), UINT_MAX, _BY_ISA), ((_NAN,), 0, _BY_ISA), ((_INF,), UINT_MAX, _BY_ISA)]),
     _probe("clamp(int) with minVal > maxVal", ("int", "int", "int"), "int",
            "clamp({a0}, {a1}, {a2})", A.clamp, [((0, 5, 1), 1, 1), ((9, 5, 1), 1, 1)]),
     _probe("clamp(uint) with minVal > maxVal", ("uint", "uint", "uint"), "uint",
@@ -524,8 +543,8 @@ def test_llvmpipe_on_undefined_inputs_is_as_documented(conformance):
         gl = conformance[case.name]
         for k, (inputs, _, llvmpipe) in enumerate(case.rows):
             expr = _doc_expr(case, inputs)
-            assert int(gl[k]) == llvmpipe, (expr, int(gl[k]))
-            assert table[expr][1] == str(llvmpipe), (expr, table[expr])
+            assert int(gl[k]) == _llvmpipe_value(llvmpipe), (expr, int(gl[k]))
+            assert table[expr][1] == _llvmpipe_doc(llvmpipe), (expr, table[expr])
 
 
 if __name__ == "__main__":      # a summary: python -m tests.glsl.test_conformance_integer
