@@ -272,17 +272,23 @@ def tan(x, half):
 
 
 @exact_kernel
+def _sqrt_one_minus_square(x, half):
+    """``sqrt(1 - x * x)``, the other side of asin's and acos's triangle."""
+    return sqrt(_h(np.float32(1.0) - _h(x * x, half), half), half)
+
+
+@exact_kernel
 def asin(x, half):
     """``asin(x)`` = ``atan(x, sqrt(1 - x * x))``."""
     x = np.float32(x)
-    return atan2(x, sqrt(_h(np.float32(1.0) - _h(x * x, half), half), half), half)
+    return atan2(x, _sqrt_one_minus_square(x, half), half)
 
 
 @exact_kernel
 def acos(x, half):
     """``acos(x)`` = ``atan(sqrt(1 - x * x), x)``."""
     x = np.float32(x)
-    return atan2(sqrt(_h(np.float32(1.0) - _h(x * x, half), half), half), x, half)
+    return atan2(_sqrt_one_minus_square(x, half), x, half)
 
 
 @exact_kernel
