@@ -220,6 +220,8 @@ def scene_description(scene) -> dict:
     for name, v in items:
         if name in ("height_map", "normal_map"):
             continue   # described by the image in use, below, whatever its source
+        if name == "post" and not v:
+            continue   # no passes of the user's: the record as it was before they existed
         if hasattr(v, "_fields"):   # a NamedTuple of parameters: one entry per field
             for k in v._fields:
                 d[f"{name}.{k}"] = _describe_value(getattr(v, k))

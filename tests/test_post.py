@@ -140,6 +140,9 @@ def test_animate_records_a_post_pass_by_digest():
     assert d["post"].startswith("(PostPass(inv.frag sha256 ") and "void main" not in d["post"]
     d2 = scene_description(ColdPlace(**SMALL, post=[PostPass(_invert, uniforms=(1.0, 1.0))]))
     assert "_invert code sha256" in d2["post"]
+    # a scene without post passes records what it did before they existed (resume works
+    # across the change)
+    assert "post" not in scene_description(ColdPlace(**SMALL))
 
 
 def test_softgl_render_post(tmp_path):
