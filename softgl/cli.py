@@ -209,7 +209,7 @@ def _scene_args(p):
 
 def _make_scene(args, **overrides):
     from .camera import Camera
-    from .scenes import PASSES, ColdPlace
+    from .scenes import PASSES, ColdPlace, PostPass
 
     kw = {}
     if args.eye is not None or args.target is not None:
@@ -218,8 +218,6 @@ def _make_scene(args, **overrides):
     passes = PASSES if args.passes is None else args.passes
     post = []
     for path in getattr(args, "post", None) or []:
-        from .scenes import PostPass
-
         if os.path.isdir(path):
             raise UserError(f"--post {path} is a folder: give a fragment shader file")
         post.append(PostPass(_read_shader(path), filename=os.path.basename(path)))

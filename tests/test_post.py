@@ -118,7 +118,7 @@ def test_out_timings_pickling_and_the_glsl_scene(plain, tmp_path):
 
 
 def test_bad_post_passes_are_clear_errors():
-    with pytest.raises(ValueError, match="one\nsampler2D|one sampler2D; this shader has 0"):
+    with pytest.raises(ValueError, match="one sampler2D; this shader has 0"):
         ColdPlace(**SMALL, post=["#version 330\nout vec4 c;\nvoid main() { c = vec4(1.0); }\n"])
     two = INVERT.replace("uniform sampler2D u_frame;", "uniform sampler2D u_frame, u_other;")
     with pytest.raises(ValueError, match=r"has 2 \(u_frame, u_other\)"):

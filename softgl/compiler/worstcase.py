@@ -51,7 +51,6 @@ from .._jit import exact_kernel
 from ..glsl.common import floatBitsToInt, intBitsToFloat
 from .runtime import f16
 
-_F32 = np.float32
 _TWO = np.float32(2.0)
 
 
@@ -95,27 +94,25 @@ def step16(v, d):
 
 
 @exact_kernel
-def steps(v, k, d, half):
-    """v (representable in the format) moved k representable values toward d (+1/-1)."""
-    if v != v or math.isinf(v) or k <= 0:
+def step32(v, d):
+    """The binary32 value next to v toward d (+1 or -1), through zero to the other side."""
+    if v != v or math.isinf(v):
         return np.float32(v)
-    if half:
-        w = np.float32(v)
-        for _ in range(k):
-            w = step16(w, d)
-        return w
     bits = np.int64(floatBitsToInt(np.float32(v)))
     mag = bits & 0x7FFFFFFF
     neg = bits < 0
-    up = (d > 0) != neg                                      # away from zero
-    mag = mag + k if up else mag - k
-    if mag < 0:                                              # through zero: the other side
-        mag = -mag
+    mag = mag + 1 if (d > 0) != neg else mag - 1            # away from zero, or toward it
+    if mag < 0:
+        mag = 1
         neg = not neg
-    if mag >= 0x7F800000:
-        mag = 0x7F800000
     # the int32 encoding: the magnitude, less 2^31 when the sign bit is set
     return intBitsToFloat(np.int32(mag - 0x80000000 if neg else mag))
+
+
+@exact_kernel
+def step(v, d, half):
+    """The value of the format next to v toward d."""
+    return step16(v, d) if half else step32(v, d)
 
 
 @exact_kernel
@@ -135,7 +132,7 @@ def by_absolute(t, e, a, b, salt, half):
     r = rounded(target, half)
     # rounding may have gone past the target: one step back toward t
     if (d > 0 and np.float64(r) > target) or (d < 0 and np.float64(r) < target):
-        r = step16(r, -d) if half else steps(r, 1, -d, 0)
+        r = step(r, -d, half)
     return r
 
 
@@ -145,8 +142,8 @@ def gap(t, half):
     c = rounded(t, half)
     if c != c or math.isinf(c):
         return 32.0 if half else 2.028240960365167e31          # the gap below the largest value
-    up = np.float64(step16(c, 1.0) if half else steps(c, 1, 1.0, 0))
-    down = np.float64(step16(c, -1.0) if half else steps(c, 1, -1.0, 0))
+    up = np.float64(step(c, 1.0, half))
+    down = np.float64(step(c, -1.0, half))
     cd = np.float64(c)
     if cd == t:
         return min(up - cd, cd - down)

@@ -202,8 +202,7 @@ def test_pow_stays_inside_the_error_its_formula_allows(x, y):
 
 def test_inherited_functions_stay_close_and_differ_from_exact():
     xs = np.linspace(-0.9, 0.9, 37).astype(np.float32)
-    for name, lo in [("asin", None), ("acos", None), ("sinh", None), ("cosh", None),
-                     ("tanh", None), ("asinh", None), ("atanh", None)]:
+    for name in ("asin", "acos", "sinh", "cosh", "tanh", "asinh", "atanh"):
         ours = np.array([getattr(W, name)(x, 0) for x in xs])
         ref = getattr(np, {"asin": "arcsin", "acos": "arccos", "asinh": "arcsinh",
                            "atanh": "arctanh"}.get(name, name))(xs.astype(np.float64))
