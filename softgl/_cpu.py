@@ -4,9 +4,8 @@ LLVM compiles for the host CPU, but on CPUs with AVX-512 it prefers
 256-bit vectors (``prefer-256-bit``, a guard against the clock drop of
 early AVX-512 parts).  softgl's vectorised kernels are arithmetic-bound
 (the aurora's ray march above all), and on such CPUs they run faster with
-512-bit vectors: ``softgl bench`` at 1280x720 on the development machine
-gave 123 ms a frame against 148 ms, the sky 20 ms against 33.5 ms (before
-the span kernels of the water and terrain).  So:
+512-bit vectors (the sky most; the measurement is in benchmarks/README.md).
+So:
 
 * ``SOFTGL_VECTOR_WIDTH=auto`` (the default): 512-bit vectors on CPUs with
   AVX-512F (softgl sets ``NUMBA_CPU_FEATURES`` to the host's features with

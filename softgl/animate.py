@@ -510,11 +510,10 @@ def render_frames(scene, folder: str, times, *, resume=False, progress=True, ren
 class _GifWriter:
     """A GIF written by Pillow: each frame quantized as it arrives, the file written at close.
 
-    Pillow's fast octree quantizer (256 colours per frame, no dithering)
-    takes about 7 ms for a 1280x720 frame where its default median cut,
-    which a GIF of RGB frames gets, takes about 250 ms; the colours are a
-    little coarser (a mean error of about 3/255 against 1.5/255 on the
-    paper's frame).  Frames are kept as palette images, a third of their
+    Pillow's fast octree quantizer (256 colours per frame, no dithering),
+    not its default median cut, which a GIF of RGB frames gets: many
+    times faster, with a little coarser colours (benchmarks/README.md has
+    both measured).  Frames are kept as palette images, a third of their
     RGB size.
     """
 

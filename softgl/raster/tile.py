@@ -284,8 +284,8 @@ def tile_max_depth_bits(bits, c_lo, c_hi, py_lo, py_hi, width, height):
     ``bits`` is the int32 view of the flat float32 depth buffer.  Bit
     patterns of non-negative floats are ordered as their values, so an
     integer maximum finds it, and an integer maximum vectorises without
-    fast-math (a float one would need reordering licence): 5x faster than
-    the float loop it replaced, with the same result.  Negative depths and
+    fast-math (a float one would need reordering licence), with the
+    result of a float loop.  Negative depths and
     -0.0 have the sign bit, fall below +0.0's zero bits and are ignored, as
     the float compare ignored them; a NaN (which no draw writes) gives NaN,
     which only turns the early-z skip off for that tile.
