@@ -33,21 +33,14 @@ import threading
 
 import numpy as np
 
-from . import config
+from .buffers import check_size
 
 
 class Framebuffer:
     """Colour (H, W, 4) float32 and optional depth (H, W) float32 attachments."""
 
     def __init__(self, width: int, height: int, depth: bool = True):
-        try:
-            w, h = int(width), int(height)
-        except (TypeError, ValueError, OverflowError):
-            raise ValueError(f"Framebuffer size must be integers, got {width!r} x {height!r}") from None
-        if w != width or h != height or not (1 <= w <= config.MAX_FRAMEBUFFER_SIZE) \
-                or not (1 <= h <= config.MAX_FRAMEBUFFER_SIZE):
-            raise ValueError(f"Framebuffer size must be integers in [1, {config.MAX_FRAMEBUFFER_SIZE}], "
-                             f"got {width!r} x {height!r}")
+        w, h = check_size(width, height, what="Framebuffer size")
         self.width = w
         self.height = h
         self.color = np.zeros((h, w, 4), np.float32)

@@ -642,7 +642,8 @@ class Program:
         ``target``); a later draw's nearer triangles overwrite an earlier
         one's pixels, as with ``depth_func less``.
         """
-        from ..raster import VisibilityBuffer, _check_size, rasterize, triangle_setup
+        from ..buffers import check_size
+        from ..raster import VisibilityBuffer, rasterize, triangle_setup
 
         if self.vertex is None:
             raise ProgramError(f"{self.filename}: draw() needs a vertex shader: "
@@ -654,7 +655,7 @@ class Program:
                               "gl_FragDepth) and takes derivatives (dFdx, dFdy, fwidth, "
                               "texture's implicit level) is shaded one fragment at a time on a "
                               "mesh, without 2x2 quads: not supported")
-        width, height = _check_size(*size)
+        width, height = check_size(*size)
         vg = self.vertex._gen
         attrs = vertex_attributes(vg)
         given = dict(attributes or {})
@@ -810,7 +811,7 @@ class Program:
         import contextlib
 
         from .. import config
-        from ..raster import _check_geometry, _prepare
+        from ..raster.visibility import _check_geometry, _prepare
         from ..raster.tile import DEPTH_ALWAYS, DEPTH_LESS
 
         height, width = vis.shape
@@ -986,10 +987,10 @@ class Program:
 
     def _planes(self, size, uniforms, textures, threads, loop_budget, mask=None):
         # the outputs, then a plane whose channel 0 is 1 where the shader wrote
-        from ..raster import _check_size
+        from ..buffers import check_size
 
         width, height = size
-        _check_size(width, height)
+        check_size(width, height)
         if not self.outputs:
             raise ProgramError(f"{self.filename}: the shader writes no output")
         varyings = [n for n, _, _ in fragment_varyings(self._gen)]

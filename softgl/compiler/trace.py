@@ -371,10 +371,10 @@ def trace(prog, pixel, size, attributes=None, indices=None, *, uniforms=None, te
     """Run ``prog`` with recording compiled in at one pixel: a :class:`Trace`.  A vertex +
     fragment program takes :meth:`Program.draw`'s arguments and traces every fragment
     shaded at the pixel, in order."""
-    from ..raster import _check_size
+    from ..buffers import check_size
     from .program import ProgramError
 
-    width, height = _check_size(*size)
+    width, height = check_size(*size)
     try:
         x, y = (int(v) for v in pixel)
     except (TypeError, ValueError):

@@ -87,11 +87,12 @@ import numpy as np
 
 from .. import config
 from .._jit import kernel, shader_kernel, user_call_kernel
-from .interp import barycentrics
+from .interp import barycentrics, triangle_setup
 from .tile import (
     DEPTH_ALWAYS, DEPTH_LEQUAL, classify_rect, depth_bounds, depth_passes, piece_depth,
     row_depth_base, row_span, tile_max_depth_bits, tile_rect,
 )
+from .visibility import _check_geometry, _depth_func, _prepare
 
 BLEND_NONE = 0
 BLEND_ALPHA = 1
@@ -416,8 +417,6 @@ def draw(framebuffer, pos_clip, varyings, indices, fragment, uniforms=(), *, ble
     ``varyings``: (N, V) float32 or None.  See the module docstring for
     ``fragment``, ``blend`` and the depth rules.
     """
-    from . import _check_geometry, _depth_func, _prepare
-    from .interp import triangle_setup
 
     color = _color_target(framebuffer)
     height, width = color.shape[:2]

@@ -46,6 +46,7 @@ from numba import prange
 
 from .._jit import kernel, parallel_kernel
 from ..buffers import out_array
+from .visibility import _check_geometry
 
 _THIRD = 1.0 / 3.0
 
@@ -113,8 +114,6 @@ def triangle_setup(pos_clip, indices, width, height, out=None):
     rows of ``M^-1`` (module docstring).  ``out``, if given, is a (T, 9)
     float64 C-contiguous array to write into (reused across frames).
     """
-    from . import _check_geometry
-
     pos_clip, indices = _check_geometry(pos_clip, indices)
     out = out_array(out, (indices.shape[0], 9), np.float64, "triangle_setup")
     if indices.shape[0]:

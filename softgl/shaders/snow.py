@@ -80,6 +80,7 @@ import numpy as np
 from numba import prange
 
 from .._jit import exact_kernel
+from ..buffers import check_size
 
 _F = np.float32
 
@@ -222,10 +223,8 @@ def snow_particles(width, height, uniforms):
     Returns a :class:`SnowParticles`; the fast kernel splats from it, the
     reference kernel reads centres and radii from it.
     """
-    width, height = int(width), int(height)
+    width, height = check_size(width, height)
     count = int(uniforms.count)
-    if width < 1 or height < 1:
-        raise ValueError(f"size must be positive, got {width}x{height}")
     if count < 0:
         raise ValueError(f"particle count must be >= 0, got {count}")
     center = np.empty((count, 2), np.float32)

@@ -28,6 +28,7 @@ from ..config import SPAN_CHUNK
 from ..raster import interpolate3, vertex_weights
 from ..rows import row_stride
 from ..texture import base_level_linear, bilinear_blend, bilinear_footprint, texture
+from .grid import grid_triangles
 
 F32 = np.float32
 _HALF = F32(0.5)
@@ -68,12 +69,7 @@ def grid_uv(resolution: int) -> tuple[np.ndarray, np.ndarray]:
     s = np.linspace(0.0, 1.0, n, dtype=np.float64)
     vv, uu = np.meshgrid(s, s, indexing="ij")  # row j = v, column i = u
     uv = np.stack([uu.ravel(), vv.ravel()], axis=1).astype(np.float32)
-    j, i = np.meshgrid(np.arange(n - 1), np.arange(n - 1), indexing="ij")
-    a = (j * n + i).ravel()
-    b, c, d = a + 1, a + n, a + n + 1
-    # u -> +x and v -> -z, so seen from above (x right, -z up) a, b, d is CCW.
-    idx = np.concatenate([np.stack([a, b, d], 1), np.stack([a, d, c], 1)], axis=0)
-    return uv, idx.astype(np.int32)
+    return uv, grid_triangles(n)       # u -> +x and v -> -z: counter-clockwise from above
 
 
 @kernel

@@ -36,6 +36,7 @@ from ..config import SPAN_CHUNK
 from ..raster import interpolate3, vertex_weights
 from ..rows import row_stride
 from ..texture import base_level_linear, bilinear_blend, bilinear_footprint, texture
+from .grid import grid_triangles
 
 F32 = np.float32
 
@@ -68,11 +69,7 @@ def water_grid(size: float, resolution: int) -> tuple[np.ndarray, np.ndarray]:
     s = np.linspace(-0.5 * size, 0.5 * size, n)
     zz, xx = np.meshgrid(s[::-1], s, indexing="ij")  # row j runs from +z (south) to -z (north)
     xz = np.stack([xx.ravel(), zz.ravel()], axis=1).astype(np.float32)
-    j, i = np.meshgrid(np.arange(n - 1), np.arange(n - 1), indexing="ij")
-    a = (j * n + i).ravel()
-    b, c, d = a + 1, a + n, a + n + 1
-    idx = np.concatenate([np.stack([a, b, d], 1), np.stack([a, d, c], 1)], axis=0)
-    return xz, idx.astype(np.int32)
+    return xz, grid_triangles(n)
 
 
 def wave_table(params: WaterParams) -> np.ndarray:

@@ -25,8 +25,9 @@ from softgl.texture import Texture2D, TextureCube
 from .common import first_varying, soup
 
 KERNEL_ENTRY_POINTS = [
-    ("softgl.raster", "_prepare"),
-    ("softgl.raster", "raster_tiles"),
+    ("softgl.raster.visibility", "_prepare"),
+    ("softgl.raster.visibility", "raster_tiles"),
+    ("softgl.raster.forward", "_prepare"),
     ("softgl.raster.interp", "_triangle_setup"),
     ("softgl.raster.interp", "_interpolate"),
     ("softgl.raster.forward", "_run_parts"),
@@ -151,9 +152,9 @@ def test_indices_past_a_shorter_vertex_array():
                                    float("-inf"), 1e300, "8", None, [8]])
 def test_bad_buffer_sizes(value):
     for make in (VisibilityBuffer, Framebuffer):
-        msg = rejected(lambda: make(value, 4), "size must be integers")
+        msg = rejected(lambda: make(value, 4), "size (must be|is too large)")
         assert repr(value) in msg
-        rejected(lambda: make(4, value), "size must be integers")
+        rejected(lambda: make(4, value), "size (must be|is too large)")
 
 
 @pytest.mark.parametrize("value, match", [
