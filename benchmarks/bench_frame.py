@@ -35,7 +35,9 @@ sys.path.insert(0, ROOT)
 
 import softgl  # noqa: E402  (before anything imports Numba: it picks the SIMD width)
 
-PASSES = ("raster", "reflection", "refraction", "terrain", "water", "sky", "snow", "frame")
+from softgl.bench import PASS_ORDER  # noqa: E402
+
+PASSES = tuple(k for k in PASS_ORDER if k != "post")   # the paper's frame has no user passes
 SIZES = ((640, 360), (1280, 720), (1920, 1080))
 
 

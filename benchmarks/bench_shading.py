@@ -27,7 +27,8 @@ from softgl.bench import median_ms  # noqa: E402
 from softgl.raster import VisibilityBuffer, rasterize, triangle_setup  # noqa: E402
 from softgl.scenes import ColdPlace  # noqa: E402
 from softgl.scenes.masks import id_range_mask  # noqa: E402
-from softgl.scenes.pipeline import Renderer, _aurora_uniforms  # noqa: E402
+from softgl.scenes.passes import sky_uniforms  # noqa: E402
+from softgl.scenes.pipeline import Renderer  # noqa: E402
 from softgl.shaders import terrain, water  # noqa: E402
 
 
@@ -51,7 +52,7 @@ def main(argv=None):
     main_setup = triangle_setup(pos, tidx["main"], w, h)
     wpos, wworld = water.water_vertex(r.water_xz, fi.view_proj, fi.t, s.water)
     wsetup = triangle_setup(wpos, r.water_idx, w, h)
-    sky_u = _aurora_uniforms(fi.camera, fi.t, w / h, s.sky)
+    sky_u = sky_uniforms(fi.camera, fi.t, w / h, s.sky)
     # the mirrored view, rasterized in full and shaded where the water looks
     rx, ry = r.reflection_margin()
     needed = id_range_mask(r.vis.tri_id, n_main, n_main + r.water_idx.shape[0], rx, ry)

@@ -13,7 +13,7 @@ from __future__ import annotations
 import statistics
 import time
 
-PASS_ORDER = ("raster", "reflection", "refraction", "terrain", "water", "sky", "snow", "frame")
+from .scenes.passes import TIMING_KEYS as PASS_ORDER
 
 
 def time_renderer(render, times, warmup_t=0.0):

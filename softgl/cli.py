@@ -179,9 +179,10 @@ def _scene_args(p):
     g = p.add_argument_group("scene")
     g.add_argument("--size", type=_size, default=(1280, 720), metavar="WxH",
                    help="image size in pixels (default 1280x720)")
+    from .scenes.passes import SWITCHES
+
     g.add_argument("--passes", type=_passes, default=None,
-                   help="comma-separated passes to run: reflection,refraction,terrain,water,sky,snow "
-                        "(default all)")
+                   help=f"comma-separated passes to run: {','.join(SWITCHES)} (default all)")
     g.add_argument("--preset", choices=("default", "paper"), default="default",
                    help="paper: only what the paper describes (no fog, the bare aurora march); "
                         "default: softgl's look (README: deviations from the paper)")

@@ -1,6 +1,7 @@
 """The whole frame of :class:`~softgl.scenes.ColdPlace` as GLSL on llvmpipe.
 
-The same passes as softgl's pipeline, each drawn by its GLSL original with
+The same passes as softgl's pipeline (:data:`softgl.scenes.passes.FRAME`,
+with the same names and timing keys), each drawn by its GLSL original with
 the uniforms built from the same :class:`~softgl.scenes.cold_place.FrameInputs`:
 
 1. reflection FBO: terrain with the mirrored camera, cleared to (0, 0, 0, 0)
@@ -19,10 +20,9 @@ compared with softgl's) and by the benchmarks (the yardstick).
 
 from __future__ import annotations
 
-import time
-
 import numpy as np
 
+from ..scenes.passes import run_passes
 from ..shaders import aurora, glsl_source, snow, terrain, water
 from ..shaders.terrain import grid_uv
 from ..shaders.water import water_grid
@@ -147,53 +147,50 @@ class GLColdPlace:
         ctx.disable(ctx.BLEND | ctx.CULL_FACE)
         ctx.enable(ctx.DEPTH_TEST)
         ctx.depth_func = "<"
-        passes = s.passes
-        clock = time.perf_counter
+        eye = fi.camera.world_basis()[0]
+        fbo_main, main = self._fbo["main"]
+        result = [main]
 
-        t0 = clock()
-        # The water's two input targets: terrain only, alpha its coverage.
-        stamps = []
-        for name, view_proj, cam in (("reflection", fi.mirror_view_proj, fi.mirror),
-                                     ("refraction", fi.refraction_view_proj, fi.camera)):
+        def target(name, view_proj, cam):
+            # the water's two input targets: terrain only, alpha its coverage
             fbo, _ = self._fbo[name]
             fbo.use()
             fbo.clear(0.0, 0.0, 0.0, 0.0, depth=1.0)
-            if name in passes and "water" in passes and "terrain" in passes:
+            if s.passes_on(name, "water", "terrain"):
                 self._draw_terrain(view_proj, cam.world_basis()[0])
             ctx.finish()
-            stamps.append(clock())
-        t_refl, t1 = stamps
-        refl, refr = self._fbo["reflection"][1], self._fbo["refraction"][1]
 
-        fbo, main = self._fbo["main"]
-        fbo.use()
-        fbo.clear(0.0, 0.0, 0.0, 1.0, depth=1.0)
-        eye = fi.camera.world_basis()[0]
-        if "terrain" in passes:
-            self._draw_terrain(fi.view_proj, eye)
-        ctx.finish()
-        t2 = clock()
-        if "water" in passes:
-            prog = self._progs["water"]
-            self._set(prog, water.gl_uniforms(
-                s.water, fi.view_proj, eye, fi.t, self.size, s.terrain,
-                mirror_view_proj=fi.mirror_view_proj, sky=s.sky if "sky" in passes else None))
-            refl.use(0)
-            self._height_linear.use(1)
-            refr.use(2)
-            prog["u_reflection"].value = 0
-            prog["u_height"].value = 1
-            prog["u_refraction"].value = 2
-            self._vao_water.render(ctx.TRIANGLES)
-        ctx.finish()
-        t3 = clock()
-        if "sky" in passes:
-            self._draw_sky(*fi.camera.world_basis(), fi.camera, fi.t)
-        ctx.finish()
-        t4 = clock()
+        def terrain_():
+            fbo_main.use()
+            fbo_main.clear(0.0, 0.0, 0.0, 1.0, depth=1.0)
+            if s.passes_on("terrain"):
+                self._draw_terrain(fi.view_proj, eye)
+            ctx.finish()
 
-        result = main
-        if "snow" in passes:
+        def water_():
+            if s.passes_on("water"):
+                prog = self._progs["water"]
+                self._set(prog, water.gl_uniforms(
+                    s.water, fi.view_proj, eye, fi.t, self.size, s.terrain,
+                    mirror_view_proj=fi.mirror_view_proj,
+                    sky=s.sky if s.passes_on("sky") else None))
+                self._fbo["reflection"][1].use(0)
+                self._height_linear.use(1)
+                self._fbo["refraction"][1].use(2)
+                prog["u_reflection"].value = 0
+                prog["u_height"].value = 1
+                prog["u_refraction"].value = 2
+                self._vao_water.render(ctx.TRIANGLES)
+            ctx.finish()
+
+        def sky():
+            if s.passes_on("sky"):
+                self._draw_sky(*fi.camera.world_basis(), fi.camera, fi.t)
+            ctx.finish()
+
+        def snow_():
+            if not s.passes_on("snow"):
+                return
             fbo, out = self._fbo["out"]
             fbo.use()
             ctx.disable(ctx.DEPTH_TEST)
@@ -204,11 +201,12 @@ class GLColdPlace:
             prog["u_scene"].value = 0
             self._vao_snow.render(ctx.TRIANGLES, vertices=3)
             ctx.finish()
-            result = out
-        t5 = clock()
-        if timings is not None:
-            timings.update(reflection=t_refl - t0, refraction=t1 - t_refl, terrain=t2 - t1,
-                           water=t3 - t2, sky=t4 - t3,
-                           snow=t5 - t4, frame=t5 - t0)
-        data = np.frombuffer(result.read(), dtype=np.float32).reshape(h, w, 4)
+            result[0] = out
+
+        # no raster pass (llvmpipe rasterizes inside its draws), no post pass
+        run_passes(s, {"reflection": lambda: target("reflection", fi.mirror_view_proj, fi.mirror),
+                       "refraction": lambda: target("refraction", fi.refraction_view_proj,
+                                                    fi.camera),
+                       "terrain": terrain_, "water": water_, "sky": sky, "snow": snow_}, timings)
+        data = np.frombuffer(result[0].read(), dtype=np.float32).reshape(h, w, 4)
         return data[::-1].copy()

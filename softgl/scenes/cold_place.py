@@ -36,14 +36,14 @@ from typing import Callable, NamedTuple
 import numpy as np
 
 from .. import config
+from ..buffers import check_size as _check_size
 from ..camera import Camera
 from ..shaders.aurora import DEFAULT_STYLE, PAPER_STYLE, AuroraStyle
 from ..shaders.terrain import TerrainParams, TerrainShading
 from ..shaders.water import WaterParams, swell_bound
 from .camera_path import OrbitPath
 from .maps import as_height_map, as_normal_map, default_height_map, default_normal_map
-
-PASSES = ("reflection", "refraction", "terrain", "water", "sky", "snow")
+from .passes import SWITCHES as PASSES
 PRESETS = ("default", "paper")
 
 
@@ -67,18 +67,7 @@ MAX_TIME = config.MAX_TIME
 
 def check_size(width, height):
     """Validate an image size; return it as two ints."""
-    for name, v in (("width", width), ("height", height)):
-        if isinstance(v, bool) or not isinstance(v, (int, np.integer)):
-            if isinstance(v, float) and v.is_integer():
-                continue
-            raise ValueError(f"image {name} must be a whole number, got {v!r}")
-    w, h = int(width), int(height)
-    if w < 1 or h < 1:
-        raise ValueError(f"image size must be at least 1x1, got {w}x{h}")
-    if w > config.MAX_FRAMEBUFFER_SIZE or h > config.MAX_FRAMEBUFFER_SIZE or w * h > MAX_PIXELS:
-        raise ValueError(f"image size {w}x{h} is too large: at most {config.MAX_FRAMEBUFFER_SIZE} "
-                         f"per side and {MAX_PIXELS} pixels")
-    return w, h
+    return _check_size(width, height, what="image size", max_pixels=MAX_PIXELS)
 
 
 def check_time(t) -> float:
@@ -234,6 +223,10 @@ class ColdPlace:
         if not isinstance(cam, Camera):
             raise ValueError(f"the camera path returned {type(cam).__name__}, not a softgl.Camera")
         return cam
+
+    def passes_on(self, *names) -> bool:
+        """Whether every one of the passes ``names`` is switched on."""
+        return all(n in self.passes for n in names)
 
     def frame_inputs(self, t) -> FrameInputs:
         t = check_time(t)

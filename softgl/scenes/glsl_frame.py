@@ -25,14 +25,16 @@ compare the two frames and llvmpipe's.
 from __future__ import annotations
 
 import threading
-import time
 
 import numpy as np
 
+from ..buffers import out_array
 from ..framebuffer import Framebuffer
 from ..raster import VisibilityBuffer
 from ..shaders import aurora, glsl_source, snow, terrain, water
 from ..texture import Texture2D
+from .passes import run_passes
+from .post import run_post
 
 _programs = {}
 _lock = threading.Lock()
@@ -100,23 +102,12 @@ class GLSLRenderer:
     def render(self, t, timings: dict | None = None, out: np.ndarray | None = None) -> np.ndarray:
         """The frame at time ``t``: (H, W, 4) float32, row 0 at the top."""
         s = self.scene
+        if out is not None:
+            out = out_array(out, (s.height, s.width, 4), np.float32, "render")
         fi = s.frame_inputs(t)
         with self._lock:
             frame = self._render(fi, timings)
-        if s.post:
-            import time
-
-            from .post import run_post
-
-            t0 = time.perf_counter()
-            frame = run_post(s.post, frame, fi.t)
-            if timings is not None:
-                timings["post"] = time.perf_counter() - t0
-                timings["frame"] += timings["post"]
         if out is not None:
-            from ..buffers import out_array
-
-            out = out_array(out, (s.height, s.width, 4), np.float32, "render")
             np.copyto(out, frame)
             return out
         return frame
@@ -124,54 +115,61 @@ class GLSLRenderer:
     def _render(self, fi, timings):
         s = self.scene
         w, h = s.width, s.height
-        passes = s.passes
-        clock = time.perf_counter
         eye = fi.camera.world_basis()[0]
-        t0 = clock()
-        stamps = []
-        for name, view_proj, cam in (("reflection", fi.mirror_view_proj, fi.mirror),
-                                     ("refraction", fi.refraction_view_proj, fi.camera)):
+        main, vis = self.targets["main"], self.vis
+        st = {"n_terrain": 0}
+
+        def target(name, view_proj, cam):
             fb = self.targets[name]
             fb.clear((0.0, 0.0, 0.0, 0.0), depth=None)
-            if name in passes and "water" in passes and "terrain" in passes:
+            if s.passes_on(name, "water", "terrain"):
                 self._terrain(fb, view_proj, cam.world_basis()[0])
-            stamps.append(clock())
-        main = self.targets["main"]
-        main.clear((0.0, 0.0, 0.0, 1.0), depth=None)
-        vis = self.vis
-        vis.clear()
-        n_terrain = self._terrain(main, fi.view_proj, eye, vis) if "terrain" in passes else 0
-        t2 = clock()
-        if "water" in passes:
+
+        def terrain_():
+            main.clear((0.0, 0.0, 0.0, 1.0), depth=None)
+            vis.clear()
+            if s.passes_on("terrain"):
+                st["n_terrain"] = self._terrain(main, fi.view_proj, eye, vis)
+
+        def water_():
+            if not s.passes_on("water"):
+                return
             prog = self.progs["water"]
             u = water.gl_uniforms(s.water, fi.view_proj, eye, fi.t, (w, h), s.terrain,
                                   mirror_view_proj=fi.mirror_view_proj,
-                                  sky=s.sky if "sky" in passes else None)
+                                  sky=s.sky if s.passes_on("sky") else None)
             prog.draw((w, h), {"in_xz": self.water_xz}, self.water_idx, uniforms=_only(prog, u),
                       textures={"u_reflection": self.textures["reflection"],
                                 "u_refraction": self.textures["refraction"],
                                 "u_height": self.height_linear},
-                      target=main, vis=vis, id_base=n_terrain)
-        t3 = clock()
-        if "sky" in passes:
+                      target=main, vis=vis, id_base=st["n_terrain"])
+
+        def sky():
+            if not s.passes_on("sky"):
+                return
             cam = fi.camera
             u = aurora.AuroraUniforms(fi.t, *cam.world_basis(), cam.tan_half_fov, w / h, s.sky)
             prog = self.progs["sky"]
             empty = vis.tri_id < 0                   # GL: the far-plane triangle, depth <=
-            sky = prog.render((w, h), uniforms=_only(prog, u.gl_uniforms(w, h)), mask=empty)
-            main.color[empty] = sky[empty]
-        t4 = clock()
-        if "snow" not in passes:
-            frame = main.color.copy()
-        else:
+            img = prog.render((w, h), uniforms=_only(prog, u.gl_uniforms(w, h)), mask=empty)
+            main.color[empty] = img[empty]
+
+        def snow_():
+            if not s.passes_on("snow"):
+                st["frame"] = main.color.copy()
+                return
             prog = self.progs["snow"]
             u = snow.glsl_uniforms(snow.SnowUniforms(time=fi.t, count=s.snow_count,
                                                      intensity=s.snow_intensity), w, h)
-            frame = prog.render((w, h), uniforms=_only(prog, u),
-                                textures={"u_scene": self.textures["main"]})
-        t5 = clock()
-        if timings is not None:
-            timings.update(reflection=stamps[0] - t0, refraction=stamps[1] - stamps[0],
-                           terrain=t2 - stamps[1], water=t3 - t2, sky=t4 - t3, snow=t5 - t4,
-                           frame=t5 - t0)
-        return frame
+            st["frame"] = prog.render((w, h), uniforms=_only(prog, u),
+                                      textures={"u_scene": self.textures["main"]})
+
+        def post():
+            st["frame"] = run_post(s.post, st["frame"], fi.t)
+
+        run_passes(s, {"reflection": lambda: target("reflection", fi.mirror_view_proj, fi.mirror),
+                       "refraction": lambda: target("refraction", fi.refraction_view_proj,
+                                                    fi.camera),
+                       "terrain": terrain_, "water": water_, "sky": sky, "snow": snow_,
+                       "post": post}, timings)
+        return st["frame"]

@@ -1,37 +1,12 @@
-"""softgl's frame pipeline for :class:`~softgl.scenes.ColdPlace`: the passes, in order.
+"""softgl's frame pipeline for :class:`~softgl.scenes.ColdPlace`: the renderer that runs the passes.
 
 One :class:`Renderer` per scene owns the meshes, textures and render
 targets, built once and reused for every frame (nothing per frame is
-allocated but the returned image).  :meth:`Renderer.render` runs:
-
-0. **coverage**: terrain and water rasterized into the main visibility
-   buffer (terrain ids first, water after);
-1. **reflection** (needs ``water``): the terrain with the mirrored camera
-   (its oblique near plane lies in the water plane and keeps the eye's side)
-   into the reflection framebuffer, alpha the coverage;
-2. **refraction** (needs ``water``): the terrain beyond the water (the lake
-   bed from an eye above it) with the camera's near plane at the swell's
-   crests (troughs from below), into the refraction framebuffer, alpha the coverage.  Both are
-   shaded only where some water pixel can read them (the water's pixels
-   dilated by the largest lookup offset, :meth:`Renderer.reflection_margin`),
-   which leaves every texel read exactly as a full render would;
-3. **main**: the terrain shaded, the water shaded (reading both targets
-   along its reflected and refracted rays, and the aurora along the rays
-   that miss the terrain), the sky shaded only where nothing covers it;
-4. **snow**: the paper's post-process over the main framebuffer's colour;
-5. **post** (``ColdPlace.post``): the user's own passes, in order, each
-   reading the frame so far as a texture (:mod:`softgl.scenes.post`).
-
-Each pass can be switched off through ``ColdPlace.passes``.
-
-With the sky on, every pixel of the main target gets written, so it is not
-cleared.  With a still camera (the same view as the previous frame) the
-terrain, which does not change with time, is not rasterized or shaded
-again: from the second such frame on the main view's coverage and colours
-and the two targets (in full) are kept and copied in
-(:meth:`Renderer._static_layers`), which gives the same
-bits as rendering them afresh, since every kernel's pixels are independent
-of which other pixels it shades (``softgl.config.FASTMATH``).
+allocated but the returned image).  :meth:`Renderer.render` runs the
+passes of :data:`softgl.scenes.passes.FRAME` in order over one
+:class:`~softgl.scenes.passes.FrameState` and times each; what each pass
+does is in :mod:`softgl.scenes.passes`.  With the sky on, every pixel of
+the main target gets written, so it is not cleared.
 """
 
 from __future__ import annotations
@@ -45,21 +20,13 @@ import numpy as np
 from ..buffers import out_array
 from ..framebuffer import Framebuffer
 from ..raster import VisibilityBuffer, rasterize, triangle_setup
-from ..shaders import aurora, snow, terrain, water
+from ..shaders import terrain, water
 from ..texture import Texture2D
 from . import warm
-from .masks import copy_where_ids, id_range_mask, stencil_clear
-from .post import run_post
+from .passes import CLEAR, FRAME, FrameState, run_timed
 
-CLEAR = (0.0, 0.0, 0.0, 1.0)
 
 _StaticLayers = namedtuple("_StaticLayers", "tri_id depth color mirror beyond")
-
-
-def _aurora_uniforms(cam, t, aspect, style):
-    eye, right, up, fwd = cam.world_basis()
-    return aurora.AuroraUniforms(t, eye, right, up, fwd, cam.tan_half_fov, aspect,
-                                 style).canonical()
 
 
 class Renderer:
@@ -102,9 +69,11 @@ class Renderer:
         self.refraction = Framebuffer(w, h, depth=False)
         self.reflection_tex = self.reflection.color_texture(filter="linear", wrap="clamp_to_edge")
         self.refraction_tex = self.refraction.color_texture(filter="linear", wrap="clamp_to_edge")
+        self.targets = {"reflection": self.reflection, "refraction": self.refraction}
         self.vis = VisibilityBuffer(w, h)
-        self.vis_reflection = VisibilityBuffer(w, h)
-        self.vis_refraction = VisibilityBuffer(w, h)
+        self.target_vis = {name: VisibilityBuffer(w, h) for name in self.targets}
+        self.passes = FRAME
+        self._rasterize = rasterize     # the one rasterizer entry (warm.py stands in for it)
         # Per-frame geometry arrays, reused (fresh large arrays cost page
         # faults on first touch): clip positions and edge functions of the
         # terrain for each view, and of the water.
@@ -127,9 +96,8 @@ class Renderer:
         self._terrain_idx_dry = np.ascontiguousarray(self.terrain_idx[keep])
         keep = tri_y.min(axis=1) <= level + np.float32(self._swell_bound)
         self._terrain_idx_wet = np.ascontiguousarray(self.terrain_idx[keep])
-        self._tidx = {k: self.terrain_idx for k in views}
 
-    # -------------------------------------------------------------- passes
+    # ------------------------------------------------- what the passes share
     def _terrain_triangles(self, camera, eye, under):
         """The terrain triangles each view needs this frame: {"main", "mirror", "beyond"}.
 
@@ -160,14 +128,15 @@ class Renderer:
         return {"main": dry if above else self.terrain_idx,
                 "mirror": wet if under else dry, "beyond": dry if under else wet}
 
-    def _terrain(self, vis, view_proj, which):
+    def _terrain(self, vis, view_proj, which, idx):
+        """The terrain's triangles ``idx`` of view ``which`` rasterized into ``vis``."""
         pos = terrain.to_clip(self.terrain_world, view_proj, out=self._clip[which])
-        rasterize(vis, pos, self._tidx[which])
-        return pos, which
+        self._rasterize(vis, pos, idx)
+        return pos, idx, which
 
     def _shade_terrain(self, fb, vis, geo, eye, mask=None):
-        pos, which = geo
-        idx = self._tidx[which]
+        """The terrain of ``geo`` (from :meth:`_terrain`) shaded into ``fb`` where ``vis`` has it."""
+        pos, idx, which = geo
         world, normal = self.terrain_world, self.terrain_normal
         setup = triangle_setup(pos, idx, fb.width, fb.height,
                                out=self._setup[which][:idx.shape[0]])
@@ -185,7 +154,7 @@ class Renderer:
         shift = abs(float(s.water.max_offset))
         return int(np.ceil(shift * s.width)) + 2, int(np.ceil(shift * s.height)) + 2
 
-    def _static_layers(self, fi, eye, eye_m):
+    def _static_layers(self, fi, eye, eye_m, triangles):
         """The terrain's coverage and colours, kept while the camera stands still.
 
         Nothing of the terrain depends on time: with the same camera as the
@@ -213,7 +182,7 @@ class Renderer:
         vis = VisibilityBuffer(w, h)
         fb = Framebuffer(w, h, depth=False)
         fb.clear(CLEAR, depth=None)
-        geo = self._terrain(vis, fi.view_proj, "main")
+        geo = self._terrain(vis, fi.view_proj, "main", triangles["main"])
         self._shade_terrain(fb, vis, geo, eye)
         targets = []
         for name, vp, which, e in (("reflection", fi.mirror_view_proj, "mirror", eye_m),
@@ -223,30 +192,10 @@ class Renderer:
                 continue
             tfb = Framebuffer(w, h, depth=False)       # zeros: alpha 0 where no terrain
             tvis = VisibilityBuffer(w, h)
-            self._shade_terrain(tfb, tvis, self._terrain(tvis, vp, which), e)
+            self._shade_terrain(tfb, tvis, self._terrain(tvis, vp, which, triangles[which]), e)
             targets.append(tfb.color)
         self._static = _StaticLayers(vis.tri_id, vis.depth, fb.color, *targets)
         return self._static
-
-    def _beside_water(self, fb, vis, view_proj, which, eye, needed, on, kept):
-        """One of the water's input targets: the terrain of one view where ``needed``.
-
-        Rgb premultiplied by coverage, alpha the coverage (0 where no terrain
-        was drawn), so the water blends what it reads there with the sky or
-        the deep water.  ``kept``: the still camera's full render of it.
-        """
-        if on and kept is not None:
-            np.copyto(fb.color, kept)
-            return
-        fb.color.fill(0.0)
-        if not on or "terrain" not in self.scene.passes:
-            return
-        # Depth 0 (the near plane) where no water looks: every fragment
-        # there fails the depth test, and the rasterizer's per-tile
-        # early-z skips the tiles that lie wholly outside, as a stencil would.
-        stencil_clear(vis, needed)
-        geo = self._terrain(vis, view_proj, which)
-        self._shade_terrain(fb, vis, geo, eye, needed)
 
     def render(self, t, timings: dict | None = None, out: np.ndarray | None = None) -> np.ndarray:
         """The frame at time ``t``: (H, W, 4) float32, row 0 at the top.
@@ -264,92 +213,10 @@ class Renderer:
             return self._render(fi, timings, out)
 
     def _render(self, fi, timings, out):
-        s = self.scene
-        passes = s.passes
-        aspect = s.width / s.height
-        clock = time.perf_counter
-        t0 = clock()
-        fb, vis = self.main, self.vis
-        eye = fi.camera.world_basis()[0]
-        eye_m = fi.mirror.world_basis()[0]
-        self._tidx = self._terrain_triangles(fi.camera, eye, fi.under)
-        n_terrain = self._tidx["main"].shape[0]
-        static = self._static_layers(fi, eye, eye_m)
-
-        # Main-pass coverage first: terrain then water into one visibility
-        # buffer.  The water's pixels tell the other passes where it reads.
-        geo = None
-        if static is not None:
-            np.copyto(vis.tri_id, static.tri_id)
-            np.copyto(vis.depth, static.depth)
-        else:
-            vis.clear()
-            if "terrain" in passes:
-                geo = self._terrain(vis, fi.view_proj, "main")
-        if "water" in passes:
-            wpos, wworld = water.water_vertex(self.water_xz, fi.view_proj, fi.t, s.water)
-            n_water = self.water_idx.shape[0]
-            rasterize(vis, wpos, self.water_idx, id_base=n_terrain)
-        t1 = clock()
-
-        # 1. The reflection and refraction targets, shaded only where the
-        # water reads them.
-        needed = None
-        if "water" in passes:
-            rx, ry = self.reflection_margin()
-            needed = id_range_mask(vis.tri_id, n_terrain, n_terrain + n_water, rx, ry,
-                                   work=self._mask_work)
-        self._beside_water(self.reflection, self.vis_reflection, fi.mirror_view_proj, "mirror",
-                           eye_m, needed, needed is not None and "reflection" in passes,
-                           None if static is None else static.mirror)
-        t2 = clock()
-        self._beside_water(self.refraction, self.vis_refraction, fi.refraction_view_proj,
-                           "beyond", eye, needed, needed is not None and "refraction" in passes,
-                           None if static is None else static.beyond)
-        t3 = clock()
-
-        # 2. The main pass's shading: terrain, water (reading both targets),
-        # sky.  With the sky on every pixel is written: no clear.
-        if "sky" not in passes:
-            fb.clear(CLEAR, depth=None)
-        if static is not None:
-            copy_where_ids(fb.color, static.color, vis.tri_id, 0, n_terrain)
-        elif geo is not None:
-            self._shade_terrain(fb, vis, geo, eye)
-        t4 = clock()
-        sky_u = _aurora_uniforms(fi.camera, fi.t, aspect, s.sky)
-        if "water" in passes:
-            wsetup = triangle_setup(wpos, self.water_idx, fb.width, fb.height, out=self._water_setup)
-            water.shade_water(fb.color, vis.tri_id, n_terrain, wsetup, self.water_idx, wworld,
-                              fi.t, self.reflection_tex, self.refraction_tex, self.height_tex,
-                              s.water, eye, s.terrain, view_proj=fi.view_proj,
-                              mirror_view_proj=fi.mirror_view_proj,
-                              sky=sky_u if "sky" in passes else None)
-        t5 = clock()
-        if "sky" in passes:
-            aurora.shade_sky(fb.color, np.less(vis.tri_id, 0, out=self._sky_mask), sky_u)
-        t6 = clock()
-
-        # 3. Snow over the main framebuffer's colour.
-        if "snow" in passes:
-            u = snow.SnowUniforms(time=fi.t, count=s.snow_count, intensity=s.snow_intensity)
-            frame = snow.apply_snow(fb.color, u, method=s.snow, out=out)
-        elif out is not None:
-            np.copyto(out, fb.color)
-            frame = out
-        else:
-            frame = fb.color.copy()
-        t7 = clock()
-        if s.post:
-            frame = run_post(s.post, frame, fi.t, out)
-        t8 = clock()
-        if timings is not None:
-            timings.update(raster=t1 - t0, reflection=t2 - t1, refraction=t3 - t2,
-                           terrain=t4 - t3, water=t5 - t4, sky=t6 - t5, snow=t7 - t6,
-                           frame=t8 - t0)
-            if s.post:
-                timings["post"] = t8 - t7
-        return frame
+        fs = FrameState(self, fi, out)
+        run_timed([(p.name, lambda p=p: p.run(fs)) for p in self.passes if p.runs(self.scene)],
+                  timings, time.perf_counter)
+        return fs.frame
 
 
 def render_frame(t=1.5, size=(1280, 720), scene=None, *, channels=3, **scene_options):

@@ -1,12 +1,12 @@
 """Compiling the frame's kernels on two cores when the kernel cache is empty.
 
 Numba compiles one function at a time per process (a global lock), and a
-frame needs about 40 s of compiling the first time.  When the first
+frame's kernels take tens of seconds to compile the first time.  When the first
 :class:`~softgl.scenes.pipeline.Renderer` of a process finds the cache
-empty, :func:`start_helper` starts one helper process that compiles the
-kernels the frame needs last (sky, water, terrain shading, snow, masks)
-into the cache, while this process compiles in frame order (the
-rasterizer first).  When this process reaches a kernel the helper has
+empty, :func:`start_helper` starts one helper process that runs the
+frame's passes (:data:`softgl.scenes.passes.FRAME`) latest first on a tiny
+frame, compiling their kernels into the cache, while this process compiles
+in frame order (the rasterizer first).  When this process reaches a kernel the helper has
 finished, Numba loads it from the cache instead of compiling it.  The
 kernels are the same either way (same source, flags and CPU features: the
 helper inherits the environment), so frames are the same bits.
@@ -22,8 +22,6 @@ from __future__ import annotations
 import os
 import subprocess
 import sys
-
-import numpy as np
 
 _started = False
 
@@ -56,56 +54,41 @@ def start_helper():
         return subprocess.Popen(
             [sys.executable, "-c", "from softgl.scenes.warm import compile_late_kernels as f; f()"],
             stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
-            env=dict(os.environ), preexec_fn=_die_with_parent if sys.platform == "linux" else None)
+            env={**os.environ, "SOFTGL_WARM_HELPER": "0"},   # the helper starts no helper
+            preexec_fn=_die_with_parent if sys.platform == "linux" else None)
     except OSError:
         return None
 
 
+def _covers_without_rasterizing(vis, pos, idx, id_base=0):
+    """Stands in for the rasterizer: terrain ids in even columns, water ids in odd ones."""
+    vis.tri_id[:, 1 if id_base else 0::2] = id_base
+    vis.depth[:, 1 if id_base else 0::2] = 0.5
+
+
 def compile_late_kernels():
-    """Compile (into the cache) the kernels a frame calls after the rasterizer, latest first.
+    """Compile (into the cache) the kernels a frame calls after the rasterizer, latest pass first.
 
-    Each call uses the same argument types as the frame pipeline, so the
-    cache entries are the ones a frame looks up.
+    A small renderer runs the frame's own passes (so the cache entries are
+    the ones a frame looks up) with a stand-in for the rasterizer, whose
+    kernels the frame's process compiles first: the coverage pass, then
+    the others in reverse order, then two more frames of the same camera
+    for the still camera's kept layers.
     """
-    from ..raster import VisibilityBuffer, triangle_setup
-    from ..shaders import aurora, snow, terrain, water
-    from ..texture import Texture2D
-    from . import masks
+    global _started
+    _started = True                 # this is the helper: its renderer starts none
+    from ..camera import Camera
     from .cold_place import ColdPlace
+    from .passes import FrameState
+    from .pipeline import Renderer
 
-    scene = ColdPlace(width=8, height=4, terrain_resolution=4, water_resolution=3)
-    h, w = 4, 8
-    out = np.zeros((h, w, 4), np.float32)
-    cam = scene.frame_inputs(0.0).camera
-    eye = cam.world_basis()[0]
-    # 1. the sky (main view and reflection: the same kernel)
-    u = aurora.AuroraUniforms.look_at((0.0, 1.7, 9.0), (0.0, 3.0, -4.0), 55.0, 2.0)
-    aurora.shade_sky(out, np.ones((h, w), np.bool_), u)
-    # 2. the water's fragment stage
-    xz, widx = water.water_grid(scene.terrain.size, 3)
-    vp = cam.view_projection(w / h)
-    wpos, wworld = water.water_vertex(xz, vp, 0.0, scene.water)
-    tri_id = np.zeros((h, w), np.int32)
-    height = np.ascontiguousarray(scene.height_image, np.float32)
-    refl = Texture2D(out, filter="linear", wrap="clamp_to_edge", _share=True)
-    hmap = Texture2D(height[:, :, None], filter="linear", wrap="clamp_to_edge")
-    water.shade_water(out, tri_id, 0, triangle_setup(wpos, widx, w, h), widx, wworld, 0.0, refl,
-                      refl, hmap, scene.water, eye, scene.terrain, view_proj=vp,
-                      mirror_view_proj=vp, sky=u)
-    # 3. the terrain's fragment stage, unmasked and masked
-    uv, tidx = terrain.grid_uv(4)
-    world, normal = terrain.terrain_geometry(uv, height, scene.terrain)
-    tpos = terrain.to_clip(world, vp)
-    setup = triangle_setup(tpos, tidx, w, h)
-    nmap = Texture2D(scene.normal_image, filter="linear", wrap="repeat")
-    mask = np.ones((h, w), np.bool_)
-    terrain.shade_terrain(out, tri_id, 0, setup, tidx, world, normal, uv, nmap, scene.shading, eye)
-    terrain.shade_terrain(out, tri_id, 0, setup, tidx, world, normal, uv, nmap, scene.shading, eye,
-                          mask)
-    # 4. snow, 5. the masks
-    snow.apply_snow(out, snow.SnowUniforms(time=0.0), out=np.empty_like(out))
-    need = masks.id_range_mask(tri_id, 0, 1, 1, 1,
-                               work=(np.empty((h, w), np.uint8), np.empty((h, w), np.uint8)))
-    masks.copy_where_ids(out, out.copy(), tri_id, 0, 1, need)
-    masks.copy_where_ids(out, out.copy(), tri_id, 0, 1)
-    masks.stencil_clear(VisibilityBuffer(w, h), need)
+    scene = ColdPlace(width=8, height=4, terrain_resolution=4, water_resolution=3, camera=Camera())
+    r = Renderer(scene)
+    r._rasterize = _covers_without_rasterizing
+    fs = FrameState(r, scene.frame_inputs(0.0))
+    first, *late = [p for p in r.passes if p.runs(scene)]
+    first.run(fs)
+    for p in reversed(late):
+        p.run(fs)
+    r.render(0.0)
+    r.render(0.0)

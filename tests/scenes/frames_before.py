@@ -30,9 +30,6 @@ SMALL = dict(width=48, height=27, terrain_resolution=32, water_resolution=8)
 
 def host() -> str:
     import llvmlite.binding as llvm
-    import numba
-
-    import softgl
 
     return (f"{llvm.get_host_cpu_name()} {llvm.get_host_cpu_features().flatten()} "
             f"vector width {softgl.VECTOR_WIDTH}; numba {numba.__version__}, numpy {np.__version__}")

@@ -20,7 +20,9 @@ for d in (aurora._sky_fast, water._shade_water, terrain._shade_terrain, snow._sn
 def test_the_helper_compiles_what_a_frame_then_loads(tmp_path):
     env = {k: v for k, v in os.environ.items() if k != "NUMBA_CPU_FEATURES"}
     env["NUMBA_CACHE_DIR"] = str(tmp_path)
+    # (the helper must start no helper of its own: a Popen there fails it)
     subprocess.run([sys.executable, "-c",
+                    "import subprocess; subprocess.Popen = None\n"
                     "from softgl.scenes.warm import compile_late_kernels as f; f()"],
                    env=env, check=True)
     env["SOFTGL_WARM_HELPER"] = "0"
