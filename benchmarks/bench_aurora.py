@@ -36,7 +36,7 @@ def main(argv=None):
     results = {}
     if not args.no_reference:
         results["reference"] = median_ms(
-            lambda k: aurora.render_sky(width, height, u, kernel="reference"), args.repeat)
+            lambda k: aurora.render_sky(width, height, u, method="reference"), args.repeat)
     results["fast"] = median_ms(lambda k: aurora.render_sky(width, height, u), args.repeat)
     try:
         from softgl.reference import GLUnavailable, open_reference

@@ -61,7 +61,7 @@ def time_llvmpipe(width, height, scene, repeat):
     prog["u_scene"].value = 0
 
     def draw(k):
-        for name, value in snow.glsl_uniforms(uniforms_for(k), width, height).items():
+        for name, value in snow.gl_uniforms(uniforms_for(k), width, height).items():
             if name in prog:
                 prog[name].value = value
         vao.render(mode=ctx.TRIANGLES, vertices=3)

@@ -196,7 +196,7 @@ class GLColdPlace:
             ctx.disable(ctx.DEPTH_TEST)
             prog = self._progs["snow"]
             u = snow.SnowUniforms(time=fi.t, count=s.snow_count, intensity=s.snow_intensity)
-            self._set(prog, snow.glsl_uniforms(u, w, h))
+            self._set(prog, snow.gl_uniforms(u, w, h))
             main.use(0)
             prog["u_scene"].value = 0
             self._vao_snow.render(ctx.TRIANGLES, vertices=3)

@@ -159,7 +159,7 @@ class GLSLRenderer:
                 st["frame"] = main.color.copy()
                 return
             prog = self.progs["snow"]
-            u = snow.glsl_uniforms(snow.SnowUniforms(time=fi.t, count=s.snow_count,
+            u = snow.gl_uniforms(snow.SnowUniforms(time=fi.t, count=s.snow_count,
                                                      intensity=s.snow_intensity), w, h)
             st["frame"] = prog.render((w, h), uniforms=_only(prog, u),
                                       textures={"u_scene": self.textures["main"]})

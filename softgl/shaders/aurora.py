@@ -56,6 +56,7 @@ two steps per loop body (two independent noise chains for the out-of-order
 core).  Timings are in ``benchmarks/README.md`` (``bench_aurora.py``).
 """
 
+import warnings
 from collections import namedtuple
 
 import numpy as np
@@ -752,13 +753,23 @@ def _check_uniforms(uniforms):
     return u
 
 
-def shade_sky(out, mask, uniforms, *, kernel="fast"):
+def _method(method, kernel):
+    # ``kernel=`` is the old spelling of ``method=`` (the other shaders' name)
+    if kernel is not None:
+        warnings.warn("aurora: kernel= is now method=, as in the other shaders",
+                      DeprecationWarning, stacklevel=3)
+        return kernel
+    return method
+
+
+def shade_sky(out, mask, uniforms, *, method="fast", kernel=None):
     """Write the sky into ``out`` (H, W, 4) float32 where ``mask`` (H, W) is true.
 
     Pixels where the mask is false are left untouched; ``mask=None`` shades
-    every pixel.  Alpha is 1.  ``kernel`` is ``"fast"`` (float32, vectorised)
-    or ``"reference"`` (the scalar float64 port).
+    every pixel.  Alpha is 1.  ``method`` is ``"fast"`` (float32, vectorised)
+    or ``"reference"`` (the scalar float64 port); ``kernel`` its old name.
     """
+    kernel = _method(method, kernel)
     _check_target(out)
     u = _check_uniforms(uniforms)
     h, w = out.shape[:2]
@@ -777,14 +788,14 @@ def shade_sky(out, mask, uniforms, *, kernel="fast"):
         ndc_x, base_rows, side = _camera_tables(w, h, u)
         _sky_fast(out, mask8, full, row_stride(h), ndc_x, base_rows, side, *_frame_tables(u))
     else:
-        raise ValueError(f"kernel must be 'fast' or 'reference', got {kernel!r}")
+        raise ValueError(f"method must be 'fast' or 'reference', got {kernel!r}")
     return out
 
 
-def render_sky(width, height, uniforms, *, kernel="fast"):
+def render_sky(width, height, uniforms, *, method="fast", kernel=None):
     """The sky over a whole (width, height) screen: (H, W, 4) float32, row 0 at the top."""
     out = np.empty((int(height), int(width), 4), np.float32)
-    return shade_sky(out, None, uniforms, kernel=kernel)
+    return shade_sky(out, None, uniforms, method=_method(method, kernel))
 
 
 def sky_colors(dirs, uniforms):
@@ -807,7 +818,7 @@ def warm_up():
     """Compile (or load from the cache) every kernel of this module now."""
     u = AuroraUniforms.look_at((0.0, 3.0, 0.0), (0.0, 7.0, -20.0), 60.0, 2.0)
     render_sky(4, 2, u)
-    render_sky(4, 2, u, kernel="reference")
+    render_sky(4, 2, u, method="reference")
     shade_sky(np.zeros((2, 4, 4), np.float32), np.ones((2, 4), bool), u)
     sky_colors(np.ones((1, 3)), u)
     sky_color((0.0, 1.0, 0.0), u)

@@ -364,10 +364,10 @@ def apply_snow(scene_rgba, uniforms, *, method="fast", out=None):
     return out
 
 
-def glsl_uniforms(uniforms, width, height):
+def gl_uniforms(uniforms, width, height):
     """The uniforms of ``glsl/snow.frag`` for a ``width`` x ``height`` target.
 
-    For ``GLReference.render_fullscreen(..., uniforms=glsl_uniforms(...),
+    For ``GLReference.render_fullscreen(..., uniforms=gl_uniforms(...),
     textures={"u_scene": ...})``.
     """
     return {
@@ -383,3 +383,6 @@ def warm_up():
     scene = np.zeros((3, 5, 4), np.float32)
     for method in ("fast", "reference"):
         apply_snow(scene, SnowUniforms(time=0.0, count=2), method=method)
+
+
+glsl_uniforms = gl_uniforms   # the old name (the other shaders' helper is gl_uniforms)

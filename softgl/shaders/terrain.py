@@ -29,6 +29,7 @@ from ..raster import interpolate3, vertex_weights
 from ..rows import row_stride
 from ..texture import base_level_linear, bilinear_blend, bilinear_footprint, texture
 from .grid import grid_triangles
+from .layout import Layout
 
 F32 = np.float32
 _HALF = F32(0.5)
@@ -216,26 +217,36 @@ def gl_uniforms(params: TerrainParams, shading: TerrainShading, view_proj, eye) 
 
 # ------------------------------------------------------------ fragment pass
 
-def uniform_array(shading: TerrainShading, eye) -> np.ndarray:
-    """The fragment stage's uniforms packed for the kernel, (21,) float32.
+# The fragment stage's uniforms: one record, packed by uniform_array and read by
+# _shading_uniforms at these offsets.
+UNIFORMS = Layout("terrain shading", ("eye", 3), ("light_position", 3), ("light_color", 3),
+                  ("ambient", 3), ("albedo", 3), ("fog_color", 3), ("fog_density", 1), ("bump", 1),
+                  ("normal_tiling", 1))
+_U_EYE, _U_LPOS, _U_LCOL, _U_AMB, _U_ALB, _U_FOG = (
+    UNIFORMS.at(n) for n in ("eye", "light_position", "light_color", "ambient", "albedo",
+                             "fog_color"))
+_U_FOGD, _U_BUMP, _U_TILING = (UNIFORMS.at(n) for n in ("fog_density", "bump", "normal_tiling"))
 
-    eye (3), light_position (3), light_color (3), ambient (3),
-    albedo (3), fog_color (3), fog_density, bump, normal_tiling.
-    """
-    vals = [*eye, *shading.light_position, *shading.light_color, *shading.ambient,
-            *shading.albedo, *shading.fog_color, shading.fog_density, shading.bump,
-            shading.normal_tiling]
-    a = np.asarray(vals, dtype=np.float32)
-    if a.shape != (21,) or not np.isfinite(a).all():
-        raise ValueError("terrain shading: expected finite 3-vectors and scalars")
-    return a
+
+def uniform_array(shading: TerrainShading, eye) -> np.ndarray:
+    """The fragment stage's uniforms packed for the kernel (:data:`UNIFORMS`), float32."""
+    return UNIFORMS.pack(eye=eye, light_position=shading.light_position,
+                         light_color=shading.light_color, ambient=shading.ambient,
+                         albedo=shading.albedo, fog_color=shading.fog_color,
+                         fog_density=shading.fog_density, bump=shading.bump,
+                         normal_tiling=shading.normal_tiling)
 
 
 @kernel
 def _shading_uniforms(u):
-    # terrain_shade's uniforms from uniform_array's packing
-    return ((u[0], u[1], u[2]), (u[3], u[4], u[5]), (u[6], u[7], u[8]), (u[9], u[10], u[11]),
-            (u[12], u[13], u[14]), (u[15], u[16], u[17]), u[18], u[19])
+    # terrain_shade's uniforms from uniform_array's packing (normal_tiling is read elsewhere)
+    return (_vec3(u, _U_EYE), _vec3(u, _U_LPOS), _vec3(u, _U_LCOL), _vec3(u, _U_AMB),
+            _vec3(u, _U_ALB), _vec3(u, _U_FOG), u[_U_FOGD], u[_U_BUMP])
+
+
+@kernel(inline="always")
+def _vec3(u, o):
+    return (u[o], u[o + 1], u[o + 2])
 
 
 @parallel_kernel
@@ -248,7 +259,7 @@ def _shade_terrain_reference(out, tri_id, id_lo, setup, indices, world, normal, 
     n_tri = indices.shape[0]
     eye, light_pos, light_color, ambient, albedo, fog_color, fog_density, bump = \
         _shading_uniforms(u)
-    tiling = u[20]
+    tiling = u[_U_TILING]
     for r in prange(height):
         y = height - r - 0.5
         for c in range(width):
@@ -285,7 +296,7 @@ _K0, _K1, _K2, _K3 = (j * _CHUNK for j in range(4))
 @kernel
 def _terrain_chunk(out, r, cols, n, f, k, texels, tex_dims, u):
     tw, th, ws, wt = tex_dims
-    tiling = u[20]
+    tiling = u[_U_TILING]
     # SIMD: the normal map's footprints (weights into TU, TV)
     for i in range(n):
         a, b, k0, k1, k2, k3 = bilinear_footprint(f[_TU + i] * tiling, f[_TV + i] * tiling,

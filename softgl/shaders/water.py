@@ -37,6 +37,7 @@ from ..raster import interpolate3, vertex_weights
 from ..rows import row_stride
 from ..texture import base_level_linear, bilinear_blend, bilinear_footprint, texture
 from .grid import grid_triangles
+from .layout import Layout
 
 F32 = np.float32
 
@@ -181,33 +182,36 @@ def gl_uniforms(params: WaterParams, view_proj, eye, t, resolution, terrain, *,
 
 
 # ------------------------------------------------------------ fragment pass
-# The fragment stage's uniforms packed for the kernels, (54,) float32, at
-# these offsets:
-_U_EYE, _U_ETA1, _U_ETA2, _U_MAXOFF, _U_LEVEL, _U_SIZE, _U_HSCALE, _U_HOFF = 0, 3, 4, 5, 6, 7, 8, 9
-_U_DEEP, _U_ABS, _U_FOG, _U_FOGD, _U_LOOK, _U_SKY, _U_MVP, _U_VP = 10, 13, 16, 19, 20, 21, 22, 38
-_N_UNIFORMS = 54
+# The fragment stage's uniforms: one record, packed by uniform_array and read by
+# the kernels at these offsets (row-major view-projection matrices).
+UNIFORMS = Layout("water", ("eye", 3), ("eta1", 1), ("eta2", 1), ("max_offset", 1), ("level", 1),
+                  ("terrain_size", 1), ("height_scale", 1), ("height_offset", 1),
+                  ("deep_color", 3), ("absorption", 3), ("fog_color", 3), ("fog_density", 1),
+                  ("lookup_distance", 1), ("sky_on", 1), ("mirror_view_proj", 16),
+                  ("view_proj", 16))
+_U_EYE, _U_ETA1, _U_ETA2, _U_MAXOFF = (UNIFORMS.at(n) for n in ("eye", "eta1", "eta2", "max_offset"))
+_U_LEVEL, _U_SIZE, _U_HSCALE, _U_HOFF = (UNIFORMS.at(n) for n in ("level", "terrain_size",
+                                                                 "height_scale", "height_offset"))
+_U_DEEP, _U_ABS, _U_FOG, _U_FOGD = (UNIFORMS.at(n) for n in ("deep_color", "absorption",
+                                                            "fog_color", "fog_density"))
+_U_LOOK, _U_SKY, _U_MVP, _U_VP = (UNIFORMS.at(n) for n in ("lookup_distance", "sky_on",
+                                                          "mirror_view_proj", "view_proj"))
 
 
 def uniform_array(params: WaterParams, eye, terrain, view_proj=None, mirror_view_proj=None,
                   sky_on=False) -> np.ndarray:
-    """The fragment stage's uniforms packed for the kernel, (54,) float32.
-
-    eye (3), eta1, eta2, max_offset, level, terrain size, height scale,
-    height offset, deep_color (3), absorption (3), fog_color (3),
-    fog_density, lookup_distance, sky on (0 or 1), the mirrored camera's
-    and the camera's view-projection matrices (16 each, row-major).
-    """
+    """The fragment stage's uniforms packed for the kernel (:data:`UNIFORMS`), float32."""
     vp = np.eye(4) if view_proj is None else np.asarray(view_proj, np.float64)
     mvp = vp if mirror_view_proj is None else np.asarray(mirror_view_proj, np.float64)
     if vp.shape != (4, 4) or mvp.shape != (4, 4):
         raise ValueError("water: view-projection matrices must be (4, 4)")
-    vals = [*eye, params.eta1, params.eta2, params.max_offset, params.level, terrain.size,
-            terrain.height_scale, terrain.height_offset, *params.deep_color,
-            *params.absorption, *params.fog_color, params.fog_density, params.lookup_distance,
-            1.0 if sky_on else 0.0, *mvp.reshape(-1), *vp.reshape(-1)]
-    a = np.asarray(vals, dtype=np.float32)
-    if a.shape != (_N_UNIFORMS,) or not np.isfinite(a).all():
-        raise ValueError("water: expected finite 3-vectors and scalars")
+    a = UNIFORMS.pack(eye=eye, eta1=params.eta1, eta2=params.eta2, max_offset=params.max_offset,
+                      level=params.level, terrain_size=terrain.size,
+                      height_scale=terrain.height_scale, height_offset=terrain.height_offset,
+                      deep_color=params.deep_color, absorption=params.absorption,
+                      fog_color=params.fog_color, fog_density=params.fog_density,
+                      lookup_distance=params.lookup_distance, sky_on=1.0 if sky_on else 0.0,
+                      mirror_view_proj=mvp, view_proj=vp)
     if not (params.eta1 > 0 and params.eta2 > 0):
         raise ValueError(f"water: indices of refraction must be > 0, got eta1={params.eta1!r}, "
                          f"eta2={params.eta2!r}")
@@ -436,7 +440,7 @@ def _water_second_loads(n, f, k, refr):
 
 
 @kernel
-def _water_colour(n, f, sky, u):
+def _water_color_chunk(n, f, sky, u):
     """Vectorised stage 5: the Fresnel mix and fog; RGB into fields PX, PY, PZ."""
     for i in range(n):
         mirrored = (f[_MR + i], f[_MG + i], f[_MB + i], f[_MA + i])
@@ -460,7 +464,7 @@ def _water_chunk(out, r, cols, n, f, k, dirs, sky, sky_scratch, sky_tables, frag
         aurora._shade_dirs(sky[:4 * n], dirs[:3 * n], sky_tables, sky_scratch)
     else:
         sky[:4 * n] = F32(0.0)
-    _water_colour(n, f, sky, u)
+    _water_color_chunk(n, f, sky, u)
     for i in range(n):
         c = cols[i]
         out[r, c, 0] = f[_PX + i]

@@ -50,7 +50,7 @@ def test_port_matches_glsl_on_llvmpipe(gl, camera, time):
     u = uniforms(camera, time)
     expected = gl.render_fullscreen(aurora.glsl(), (W, H), uniforms=u.gl_uniforms(W, H))
     fast = aurora.render_sky(W, H, u)
-    ref = aurora.render_sky(W, H, u, kernel="reference")
+    ref = aurora.render_sky(W, H, u, method="reference")
     for name, image in (("fast", fast), ("reference", ref)):
         mae, max_err, psnr = image_report(f"aurora {camera} t={time} {name} vs llvmpipe",
                                           image, expected)
@@ -69,7 +69,7 @@ def test_fast_kernel_matches_reference_kernel(camera, time):
     w, h = 96, 54
     u = uniforms(camera, time, w, h)
     fast = aurora.render_sky(w, h, u)
-    ref = aurora.render_sky(w, h, u, kernel="reference")
+    ref = aurora.render_sky(w, h, u, method="reference")
     diff = np.abs(fast.astype(np.float64) - ref)
     image_report(f"aurora {camera} t={time} fast vs reference", fast, ref)
     assert diff.max() <= 1e-4
@@ -109,14 +109,14 @@ def test_aurora_moves_smoothly_in_time():
 def test_shade_sky_writes_only_masked_pixels(rng, kernel, dtype):
     w, h = 64, 36
     u = uniforms("rolled", 5.0, w, h)
-    full = aurora.render_sky(w, h, u, kernel=kernel)
+    full = aurora.render_sky(w, h, u, method=kernel)
     mask = rng.random((h, w)) < 0.6
     mask[5] = True                  # a full row
     mask[6] = False                 # an empty row
     mask[7, ::2] = True             # one-pixel spans
     mask[7, 1::2] = False
     out = np.full((h, w, 4), -7.0, np.float32)
-    result = aurora.shade_sky(out, mask.astype(dtype), u, kernel=kernel)
+    result = aurora.shade_sky(out, mask.astype(dtype), u, method=kernel)
     assert result is out
     assert np.all(out[~mask] == -7.0)
     # Exact for both kernels: every SIMD lane computes what the scalar
@@ -128,7 +128,7 @@ def test_shade_sky_writes_only_masked_pixels(rng, kernel, dtype):
 def test_sky_color_is_the_reference_pixel():
     w, h = 32, 18
     u = uniforms("east", 9.0, w, h)
-    ref = aurora.render_sky(w, h, u, kernel="reference")
+    ref = aurora.render_sky(w, h, u, method="reference")
     for row, col in [(0, 0), (3, 17), (9, 31), (17, 5)]:
         rd = aurora.camera_ray(col + 0.5, h - row - 0.5, float(w), float(h), u.cam_fwd,
                                u.cam_right, u.cam_up, u.tan_half_fov, u.aspect)
@@ -165,7 +165,7 @@ def test_validation():
     with pytest.raises(ValueError):
         aurora.shade_sky(np.zeros((4, 4, 4), np.float32), np.ones((4, 5), bool), u)
     with pytest.raises(ValueError):
-        aurora.shade_sky(np.zeros((4, 4, 4), np.float32), None, u, kernel="gpu")
+        aurora.shade_sky(np.zeros((4, 4, 4), np.float32), None, u, method="gpu")
     with pytest.raises(TypeError):
         aurora.shade_sky(np.zeros((4, 4, 4), np.float32), None, tuple(u))
     with pytest.raises(ValueError):
@@ -248,7 +248,7 @@ def test_styles_match_glsl_on_llvmpipe(gl, camera, time, style):
     u = uniforms(camera, time)._replace(style=style.flags())
     expected = gl.render_fullscreen(aurora.glsl(), (W, H), uniforms=u.gl_uniforms(W, H))
     for kernel in ("fast", "reference"):
-        got = aurora.render_sky(W, H, u, kernel=kernel)
+        got = aurora.render_sky(W, H, u, method=kernel)
         mae, max_err, psnr = image_report(f"aurora {style} {camera} {kernel}", got, expected)
         assert mae <= 2e-6 and max_err <= 2e-4 and psnr >= 80.0
     assert expected[..., 1].max() > 0.2
@@ -263,3 +263,10 @@ def test_paper_style_is_the_bare_march_over_one_dark_blue():
     a = aurora.aurora(tuple(np.array(u.ro) * aurora.SKY_SCALE), rd, u.time, 1.0)
     expect = np.array(aurora.HORIZON_COLOR) * (1.0 - a[3]) + np.array(a[:3])
     np.testing.assert_allclose(aurora.sky_color(rd, u)[:3], expect, atol=1e-7)
+
+
+def test_the_old_kernel_keyword_still_works_and_says_it_is_method_now():
+    u = aurora.AuroraUniforms.look_at((0.0, 1.7, 9.0), (0.0, 3.0, -4.0), 55.0, 2.0, time=1.0)
+    with pytest.warns(DeprecationWarning, match="kernel= is now method="):
+        old = aurora.render_sky(6, 3, u, kernel="reference")
+    np.testing.assert_array_equal(old, aurora.render_sky(6, 3, u, method="reference"))

@@ -247,7 +247,7 @@ def test_port_matches_glsl_original(gl, width, height, time):
     scene = gradient_scene(width, height)
     u = snow.SnowUniforms(time=time)
     ref = gl.render_fullscreen(glsl_source("snow.frag"), (width, height),
-                               uniforms=snow.glsl_uniforms(u, width, height),
+                               uniforms=snow.gl_uniforms(u, width, height),
                                textures={"u_scene": gl.texture(scene, filter="nearest")})
     ours = snow.apply_snow(scene, u)
     assert np.any(np.abs(ours - scene).max(axis=-1) > 0.3), "no flakes drawn"
