@@ -340,6 +340,15 @@ class CodeGen:
     def access(self, base: Pointer, indices, ins):
         p = Pointer(base.var, base.type, base.flat, base.off_f, base.off_i, list(base.dyn_f),
                     list(base.dyn_i))
+        return self._follow(p, indices, ins)
+
+    def _follow(self, p, indices, ins):
+        """An access chain's indices walked from ``p`` (a fresh pointer, moved in place).
+
+        Struct members and constant indices move the pointer's static
+        offsets (flat, and per class); a run-time index is the backend's
+        (:meth:`_dynamic_index`).  Both backends walk chains here.
+        """
         for idx in indices:
             t = p.type
             const = self.m.constants.get(idx)
@@ -357,22 +366,24 @@ class CodeGen:
             elem = t.elem
             f, i = _class_counts(elem)
             if const is not None:
-                k = int(const[1][0])
-                if k < 0 or k >= t.count:
-                    k = min(max(k, 0), t.count - 1)
+                # out-of-range indices are undefined in GLSL: clamped (here and at run time)
+                k = min(max(int(const[1][0]), 0), t.count - 1)
                 p.flat += k * elem.size
                 p.off_f += k * f
                 p.off_i += k * i
             else:
-                e = self.val(idx)[0]
-                # out-of-range indices are undefined in GLSL: clamped here
-                ce = f"min(max(np.int64({e}), 0), {t.count - 1})"
-                if f:
-                    p.dyn_f.append((ce, f))
-                if i:
-                    p.dyn_i.append((ce, i))
+                self._dynamic_index(p, idx, t.count, f, i, ins)
             p.type = elem
         return p
+
+    def _dynamic_index(self, p, idx, count, f, i, ins):
+        """A run-time index ``idx`` into ``count`` elements of ``f`` floats and ``i`` ints each."""
+        e = self.val(idx)[0]
+        ce = f"min(max(np.int64({e}), 0), {count - 1})"
+        if f:
+            p.dyn_f.append((ce, f))
+        if i:
+            p.dyn_i.append((ce, i))
 
     def _slot_of(self, p: Pointer):
         if p.var in self.slots:

@@ -688,37 +688,15 @@ class SoACodeGen(CodeGen):
 
     def access(self, base: _Ptr, indices, ins):
         p = _Ptr(base.var, base.type, base.flat, base.off_f, base.off_i, list(base.dyn))
-        for idx in indices:
-            t = p.type
-            const = self.m.constants.get(idx)
-            if t.kind == "struct":
-                k = int(const[1][0])
-                for mt in t.members[:k]:
-                    p.flat += mt.size
-                    f, i = _class_counts(mt)
-                    p.off_f += f
-                    p.off_i += i
-                p.type = t.members[k]
-                continue
-            if t.kind not in ("vector", "matrix", "array"):
-                self.unsupported(f"indexing a {t.kind}", ins)
-            elem = t.elem
-            f, i = _class_counts(elem)
-            if const is not None:
-                k = min(max(int(const[1][0]), 0), t.count - 1)
-                p.flat += k * elem.size
-                p.off_f += k * f
-                p.off_i += k * i
-            else:
-                if p.var.mode == "reg":
-                    self.unsupported("a run-time index into a register variable", ins)
-                e = self.val(idx)[0]
-                # out-of-range indices are undefined in GLSL: clamped, as the scalar backend
-                name = self._def_name(self.tmp("ix"), f"min(max(np.int64({e}), 0), {t.count - 1})",
-                                      "int")
-                p.dyn.append((name, f, i))
-            p.type = elem
-        return p
+        return self._follow(p, indices, ins)
+
+    def _dynamic_index(self, p, idx, count, f, i, ins):
+        if p.var.mode == "reg":
+            self.unsupported("a run-time index into a register variable", ins)
+        e = self.val(idx)[0]
+        # clamped, as the scalar backend: one lane-wise temporary
+        name = self._def_name(self.tmp("ix"), f"min(max(np.int64({e}), 0), {count - 1})", "int")
+        p.dyn.append((name, f, i))
 
     def _ptr_index(self, p, cls, base, k):
         off = p.off_f if cls == "f" else p.off_i
