@@ -13,8 +13,9 @@ fast-math set of :mod:`softgl.config`.  No other module spells out
 
 The on-disk cache lives in ``NUMBA_CACHE_DIR`` when it is set, else in
 ``__pycache__`` next to each module; it is keyed on the CPU, so a cache
-copied to another machine recompiles, and on every source file of the
-package (:mod:`softgl._cache`), so an edit anywhere recompiles every kernel.
+copied to another machine recompiles, and on the source of the kernel's
+module and of every softgl module it imports (:mod:`softgl._cache`), so an
+edit recompiles exactly the kernels that can see it.
 """
 
 from numba import njit

@@ -143,7 +143,8 @@ def info_lines() -> list[str]:
     else:
         state = f"{len(files)} files, {size / 1e6:.1f} MB (stale: other sources; recompiles)"
     lines.append(f"JIT cache: {where}: {state}")
-    lines.append(f"  keyed on the package's sources: {package_key()}")
+    lines.append("  each kernel keyed on its module and the softgl modules that module imports; "
+                 f"sources digest {package_key()}")
     lines.append("  set SOFTGL_CACHE_DIR or NUMBA_CACHE_DIR to move it; 'softgl warmup' fills it")
     try:
         import moderngl  # noqa: F401
