@@ -152,10 +152,16 @@ def _lerp4(a, b, t):
 @kernel
 def sample_level(tex, lvl, u, v, linear):
     """Sample level record ``lvl`` at (u, v), nearest or bilinear, with the texture's wraps."""
+    return filter_level(tex, lvl, np.float32(u) * np.float32(tex.levels[lvl, 1]),
+                        np.float32(v) * np.float32(tex.levels[lvl, 2]), linear)
+
+
+@kernel(inline="always")
+def filter_level(tex, lvl, x, y, linear):
+    """Level record ``lvl`` at texel coordinates (x, y) (u times the width), nearest or
+    bilinear, wrapped with the texture's modes (OpenGL 4.6 §8.14.2, eqs. 8.9-8.11)."""
     w = tex.levels[lvl, 1]
     h = tex.levels[lvl, 2]
-    x = np.float32(u) * np.float32(w)
-    y = np.float32(v) * np.float32(h)
     if not linear:
         i = wrap_texel(_texel_floor(x), w, tex.wrap_s)
         j = wrap_texel(_texel_floor(y), h, tex.wrap_t)

@@ -64,7 +64,7 @@ import numpy as np
 from .._jit import kernel
 from ..texture import (
     LINEAR, LINEAR_MIPMAP_LINEAR, LINEAR_MIPMAP_NEAREST, NEAREST, NEAREST_MIPMAP_LINEAR,
-    NEAREST_MIPMAP_NEAREST, _fetch, _lerp4, _texel_floor, wrap_texel,
+    NEAREST_MIPMAP_NEAREST, _fetch, _lerp4, filter_level,
 )
 
 __all__ = [
@@ -209,31 +209,9 @@ def lod_cube(cube, P, dPdx, dPdy):
 
 @kernel
 def _sample_level(tex, lvl, u, v, linear, du, dv):
-    # level record lvl at (u, v) + texel offset (du, dv), nearest or bilinear,
-    # wrapped with the texture's modes (OpenGL 4.6 §8.14.2, eqs. 8.9-8.11)
-    w = tex.levels[lvl, 1]
-    h = tex.levels[lvl, 2]
-    x = np.float32(u) * np.float32(w) + np.float32(du)
-    y = np.float32(v) * np.float32(h) + np.float32(dv)
-    if not linear:
-        i = wrap_texel(_texel_floor(x), w, tex.wrap_s)
-        j = wrap_texel(_texel_floor(y), h, tex.wrap_t)
-        return _fetch(tex, lvl, i, j)
-    x = x - _HALF
-    y = y - _HALF
-    fx = np.floor(x)
-    fy = np.floor(y)
-    a = x - fx
-    b = y - fy
-    i0 = _texel_floor(fx)
-    j0 = _texel_floor(fy)
-    i1 = wrap_texel(i0 + 1, w, tex.wrap_s)
-    j1 = wrap_texel(j0 + 1, h, tex.wrap_t)
-    i0 = wrap_texel(i0, w, tex.wrap_s)
-    j0 = wrap_texel(j0, h, tex.wrap_t)
-    bottom = _lerp4(_fetch(tex, lvl, i0, j0), _fetch(tex, lvl, i1, j0), a)
-    top = _lerp4(_fetch(tex, lvl, i0, j1), _fetch(tex, lvl, i1, j1), a)
-    return _lerp4(bottom, top, b)
+    # level record lvl at (u, v) + texel offset (du, dv), nearest or bilinear
+    return filter_level(tex, lvl, np.float32(u) * np.float32(tex.levels[lvl, 1]) + np.float32(du),
+                        np.float32(v) * np.float32(tex.levels[lvl, 2]) + np.float32(dv), linear)
 
 
 @kernel
