@@ -37,6 +37,7 @@ dask.distributed is an optional dependency: ``pip install
 
 from __future__ import annotations
 
+import functools
 import hashlib
 import io
 import logging
@@ -48,6 +49,7 @@ import time
 import uuid
 import warnings
 from collections import OrderedDict
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -372,26 +374,48 @@ def render_animation(scene, out, *, start: float = 0.0, frames: int = 48, fps: f
                        overwrite=overwrite, png_level=png_level)
 
     payload, token = _scene_payload(scene)
+    job = _Job(scene, out, payload, token, times, folder, video, fps, resume, overwrite, retries,
+               shared_folder, save_float, frame_hook, png_level)
+    connect = functools.partial(_connect, workers, dask_address, client, numba_threads,
+                                connect_timeout) if given else None
     with output_lock(out):
-        return _render_locked(scene, out, payload, token, times, folder, video, fps, resume, overwrite,
-                              workers, dask_address, client, progress, retries, shared_folder,
-                              save_float, numba_threads, frame_hook, given, connect_timeout,
-                              png_level)
+        return _render_locked(job, connect, progress)
 
 
-def _render_locked(scene, out, payload, token, times, folder, video, fps, resume, overwrite, workers,
-                   dask_address, client, progress, retries, shared_folder, save_float, numba_threads,
-                   frame_hook, given, connect_timeout, png_level):
+@dataclass(frozen=True)
+class _Job:
+    """One render_animation call: the scene and its frames, and how they are written."""
+
+    scene: object
+    out: str
+    payload: bytes          # the pickled scene
+    token: str              # its digest (workers keep a renderer per token)
+    times: np.ndarray       # every frame's time
+    folder: str             # where the PNG frames go
+    video: bool             # out is a GIF or MP4 assembled from the folder
+    fps: float
+    resume: bool
+    overwrite: bool
+    retries: int
+    shared_folder: bool
+    save_float: bool
+    frame_hook: object
+    png_level: int
+
+
+def _render_locked(job, connect, progress):
     # The frame folder is checked against this animation (and stale temporary
-    # files of a killed run removed) before any worker starts.
-    todo, log = start_frames(scene, folder, times, resume=resume, overwrite=overwrite)
+    # files of a killed run removed) before any worker starts.  ``connect``:
+    # None (render here) or a function that opens the cluster.
+    scene, folder, times = job.scene, job.folder, job.times
+    todo, log = start_frames(scene, folder, times, resume=job.resume, overwrite=job.overwrite)
     n = len(times)
-    if save_float and resume:   # a kept PNG also needs its float data
+    if job.save_float and job.resume:   # a kept PNG also needs its float data
         todo = sorted(set(todo) | set(frames_to_render(folder, n, scene.width, scene.height,
                                                        resume=True, save_float=True)))
     conn = None
-    if given and todo:
-        conn = _connect(workers, dask_address, client, numba_threads, connect_timeout)
+    if connect is not None and todo:
+        conn = connect()
     try:
         failures: dict[int, str] = {}
         bar = None
@@ -401,12 +425,9 @@ def _render_locked(scene, out, payload, token, times, folder, video, fps, resume
             bar = tqdm(total=n, initial=n - len(todo), unit="frame", dynamic_ncols=True)
         try:
             if todo and conn is None:
-                _run_here(payload, token, times, folder, todo, save_float, retries, frame_hook,
-                          failures, bar, log, png_level)
+                _run_here(job, todo, failures, bar, log)
             elif todo:
-                _run_on_cluster(conn[0], conn[3], payload, token, times, folder, todo, scene,
-                                save_float, retries, shared_folder, frame_hook, failures, bar, log,
-                                png_level)
+                _run_on_cluster(job, conn[0], conn[3], todo, failures, bar, log)
         finally:
             if bar is not None:
                 bar.close()
@@ -419,20 +440,22 @@ def _render_locked(scene, out, payload, token, times, folder, video, fps, resume
                 cluster.close()
     if failures:
         raise FramesFailed(failures, folder, n)
-    if video:
-        assemble_video([os.path.join(folder, frame_name(i)) for i in range(n)], out, fps, folder=folder)
+    if job.video:
+        assemble_video([os.path.join(folder, frame_name(i)) for i in range(n)], job.out, job.fps,
+                       folder=folder)
         shutil.rmtree(folder, ignore_errors=True)
-    return out
+    return job.out
 
 
-def _run_here(payload, token, times, folder, todo, save_float, retries, frame_hook, failures, bar,
-              log, png_level):
+def _run_here(job, todo, failures, bar, log):
     """The same tasks, one after another in this process (no cluster)."""
+    folder = job.folder
     for i in todo:
-        for _ in range(retries + 1):
+        for _ in range(job.retries + 1):
             try:
-                render_one(payload, token, i, float(times[i]), folder, save_float=save_float,
-                           frame_hook=frame_hook, png_level=png_level)
+                render_one(job.payload, job.token, i, float(job.times[i]), folder,
+                           save_float=job.save_float, frame_hook=job.frame_hook,
+                           png_level=job.png_level)
                 log.add(i, os.path.join(folder, frame_name(i)))
                 failures.pop(i, None)
                 break
@@ -442,22 +465,24 @@ def _run_here(payload, token, times, folder, todo, save_float, retries, frame_ho
             bar.update(1)
 
 
-def _run_on_cluster(c, numba_threads, payload, token, times, folder, todo, scene, save_float,
-                    retries, shared_folder, frame_hook, failures, bar, log, png_level):
+def _run_on_cluster(job, c, numba_threads, todo, failures, bar, log):
     from distributed import as_completed
+
+    token, folder, scene = job.token, job.folder, job.scene
 
     run = uuid.uuid4().hex[:8]
     futures = {}
     try:
         # The scene travels once, as a task result the workers fetch from each
         # other (and the scheduler can recompute if every holder dies).
-        scene_fut = c.submit(_scene_data, payload, key=f"softgl-scene-{token}-{run}", pure=False)
+        scene_fut = c.submit(_scene_data, job.payload, key=f"softgl-scene-{token}-{run}",
+                             pure=False)
         for i in todo:
-            f = c.submit(render_one, scene_fut, token, i, float(times[i]), folder,
-                         save_float=save_float, write=shared_folder, numba_threads=numba_threads,
-                         frame_hook=frame_hook, png_level=png_level,
-                         key=(f"softgl-frame-{run}", i), pure=False,
-                         retries=retries)
+            f = c.submit(render_one, scene_fut, token, i, float(job.times[i]), folder,
+                         save_float=job.save_float, write=job.shared_folder,
+                         numba_threads=numba_threads, frame_hook=job.frame_hook,
+                         png_level=job.png_level, key=(f"softgl-frame-{run}", i), pure=False,
+                         retries=job.retries)
             futures[f] = i
         w, h = scene.width, scene.height
         for f in as_completed(list(futures), loop=c.loop):
