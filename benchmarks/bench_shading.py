@@ -24,7 +24,7 @@ except ImportError:   # run from a checkout without installing
     import softgl  # noqa: F401  (before Numba: it picks the SIMD width)
 
 from softgl.bench import median_ms  # noqa: E402
-from softgl.raster import VisibilityBuffer, rasterize, triangle_setup  # noqa: E402
+from softgl.raster import MeshFragments, VisibilityBuffer, rasterize  # noqa: E402
 from softgl.scenes import ColdPlace  # noqa: E402
 from softgl.scenes.masks import id_range_mask  # noqa: E402
 from softgl.scenes.passes import sky_uniforms  # noqa: E402
@@ -49,9 +49,9 @@ def main(argv=None):
     n_main = tidx["main"].shape[0]
 
     pos = terrain.to_clip(r.terrain_world, fi.view_proj)
-    main_setup = triangle_setup(pos, tidx["main"], w, h)
+    main = MeshFragments.of(r.vis, pos, tidx["main"])
     wpos, wworld = water.water_vertex(r.water_xz, fi.view_proj, fi.t, s.water)
-    wsetup = triangle_setup(wpos, r.water_idx, w, h)
+    wfrags = MeshFragments.of(r.vis, wpos, r.water_idx, n_main)
     sky_u = sky_uniforms(fi.camera, fi.t, w / h, s.sky)
     # the mirrored view, rasterized in full and shaded where the water looks
     rx, ry = r.reflection_margin()
@@ -59,24 +59,21 @@ def main(argv=None):
     rvis = VisibilityBuffer(w, h)
     mpos = terrain.to_clip(r.terrain_world, fi.mirror_view_proj)
     rasterize(rvis, mpos, tidx["mirror"])
-    mirror_setup = triangle_setup(mpos, tidx["mirror"], w, h)
+    mirror = MeshFragments.of(rvis, mpos, tidx["mirror"])
 
     cases = {
         "terrain (main view)": (
-            lambda out, m: terrain.shade_terrain(out, r.vis.tri_id, 0, main_setup, tidx["main"],
-                                                 r.terrain_world, r.terrain_normal, r.uv,
-                                                 r.normal_map, s.shading, eye, method=m),
+            lambda out, m: terrain.shade_terrain(out, main, r.terrain_world, r.terrain_normal,
+                                                 r.uv, r.normal_map, s.shading, eye, method=m),
             ((r.vis.tri_id >= 0) & (r.vis.tri_id < n_main)).sum()),
         "terrain (mirrored, masked)": (
-            lambda out, m: terrain.shade_terrain(out, rvis.tri_id, 0, mirror_setup,
-                                                 tidx["mirror"], r.terrain_world,
-                                                 r.terrain_normal, r.uv, r.normal_map, s.shading,
-                                                 eye_m, needed, method=m),
+            lambda out, m: terrain.shade_terrain(out, mirror, r.terrain_world, r.terrain_normal,
+                                                 r.uv, r.normal_map, s.shading, eye_m, needed,
+                                                 method=m),
             ((rvis.tri_id >= 0) & needed).sum()),
         "water": (
-            lambda out, m: water.shade_water(out, r.vis.tri_id, n_main, wsetup, r.water_idx,
-                                             wworld, fi.t, r.reflection_tex, r.refraction_tex,
-                                             r.height_tex, s.water, eye, s.terrain,
+            lambda out, m: water.shade_water(out, wfrags, wworld, fi.t, r.water_textures,
+                                             s.water, eye, s.terrain,
                                              view_proj=fi.view_proj,
                                              mirror_view_proj=fi.mirror_view_proj,
                                              sky=sky_u, method=m),

@@ -268,8 +268,9 @@ def run_scene_bench(*, size=(1280, 720), repeat=5, time_s=3.0, gl=True, out=prin
     ours = images["compiled GLSL"]
     psnr_gl = _agreement(ours, images[gl_name])[0] if gl_name else ""
     psnr_ports = _agreement(ours, images["hand ports"])[0]
-    out("('raster' is the hand ports' coverage pass; the other two rasterize inside their "
-        "passes.  'vs': how many times faster the compiled frame is, by the medians)")
+    out("('raster' is the coverage pass the compiled frame and the hand ports share; llvmpipe "
+        "rasterizes inside its passes.  'vs': how many times faster the compiled frame is, by "
+        "the medians)")
     out(f"compiled programs: {compile_s:.1f} s to compile or load; first frames "
         + ", ".join(f"{c} {first[n]:.1f} s" for n, c in zip(names, cols)))
     out(f"compiled frame at t = {time_s:g}: PSNR {psnr_ports} dB against the hand ports"

@@ -4,8 +4,8 @@
 """
 
 from .module import Unsupported
-from .program import LOOP_BUDGET, Program, ProgramError, compile_glsl
+from .program import LOOP_BUDGET, Program, ProgramError, Vertices, compile_glsl
 from .toolchain import GLSLError, ToolchainMissing
 
-__all__ = ["compile_glsl", "Program", "ProgramError", "GLSLError", "Unsupported",
+__all__ = ["compile_glsl", "Program", "ProgramError", "Vertices", "GLSLError", "Unsupported",
            "ToolchainMissing", "LOOP_BUDGET"]

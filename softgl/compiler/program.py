@@ -21,6 +21,7 @@ import pathlib
 import re
 import sys
 import threading
+from typing import NamedTuple
 
 import numpy as np
 
@@ -476,14 +477,13 @@ def _forward_driver(gen: CodeGen) -> str:
              f"    SI[{BUDGET_SLOT}] = budget",
              "    ntiles = tile_start.shape[0] - 1",
              "    for k in range(part, ntiles, nparts):",
-             "        c_lo, c_hi, py_lo, py_hi = RT.tile_rect(k, ntx, tile, width, height)",
+             "        rect = RT.tile_rect(k, ntx, tile, width, height)",
+             "        c_lo = rect[0]",
              "        for j in range(tile_start[k], tile_start[k + 1]):",
              "            p = tile_items[j]",
-             "            x0 = max(np.int64(bbox[p, 0]), c_lo)",
-             "            x1 = min(np.int64(bbox[p, 2]), c_hi)",
-             "            y0 = max(np.int64(bbox[p, 1]), py_lo)",
-             "            y1 = min(np.int64(bbox[p, 3]), py_hi)",
-             "            if x0 > x1 or y0 > y1:",
+             "            drawn, x0, x1, y0, y1, zhi = RT.piece_in_tile(bbox, zplane, p, rect, False, "
+             "1.0, False)",
+             "            if not drawn:",
              "                continue",
              "            mask = RT.classify_rect(edges, p, x0, x1, y0, y1)",
              "            if mask < 0:",
@@ -493,8 +493,9 @@ def _forward_driver(gen: CodeGen) -> str:
              "            zx = zplane[p, 1]",
              "            zy = zplane[p, 2]",
              "            zx32 = np.float32(zx)",
+             "            walk = RT.row_walk(edges, p, mask, y0)",
              "            for py in range(y0, y1 + 1):",
-             "                lo, hi = RT.row_span(edges, p, py, x0, x1, mask)",
+             "                lo, hi, walk = RT.walk_row(walk, x0, x1)",
              "                r = height - 1 - py",
              "                zb = RT.row_depth_base(zc, zx, zy, py, c_lo)",
              "                yy = np.float64(height - r) - 0.5",
@@ -576,6 +577,20 @@ def _function_wrappers(gen: CodeGen) -> str:
 _NP = {"float": np.float32, "int": np.int32, "uint": np.uint32, "bool": np.bool_}
 
 
+class Vertices(NamedTuple):
+    """A mesh through a program's vertex stage (:meth:`Program.vertices`).
+
+    ``pos_clip`` (N, 4) float32, ``gl_Position`` of each vertex;
+    ``outputs`` (N, 4 + K) float32, ``gl_Position`` then the vertex stage's
+    ``out`` variables in location order; ``indices`` (T, 3) int32, the
+    triangles.
+    """
+
+    pos_clip: np.ndarray
+    outputs: np.ndarray
+    indices: np.ndarray
+
+
 class Program:
     """A compiled GLSL program: render it, set its uniforms, call its functions."""
 
@@ -614,7 +629,7 @@ class Program:
 
     def draw(self, size, attributes, indices=None, *, uniforms=None, textures=None,
              cull_back=False, depth_test=True, clear=(0.0, 0.0, 0.0, 0.0), threads=None,
-             loop_budget=None, target=None, vis=None, id_base=0):
+             loop_budget=None, target=None, vis=None):
         """Draw a triangle mesh with the vertex and fragment stages: (H, W, 4) float32.
 
         ``attributes``: the vertex shader's ``in`` variables by name, (N, k)
@@ -636,26 +651,54 @@ class Program:
         framebuffer do: pass the same ``vis`` (a
         :class:`softgl.raster.VisibilityBuffer`, cleared by the caller) and
         ``target`` (an (H, W, 4) float32 array or a Framebuffer, not cleared
-        here), and give each draw ``id_base``, the number of triangles drawn
-        into ``vis`` before it.  Each draw then writes output 0 into
-        ``target`` where its own triangles are nearest (and returns
+        here).  Each draw's triangle ids follow those drawn into ``vis``
+        before it (from ``vis.next_id``).  Each draw then writes output 0
+        into ``target`` where its own triangles are nearest (and returns
         ``target``); a later draw's nearer triangles overwrite an earlier
         one's pixels, as with ``depth_func less``.
         """
         from ..buffers import check_size
-        from ..raster import VisibilityBuffer, rasterize, triangle_setup
+        from ..raster import MeshFragments, VisibilityBuffer, rasterize
 
-        if self.vertex is None:
-            raise ProgramError(f"{self.filename}: draw() needs a vertex shader: "
-                               "compile_glsl(fragment_src, vertex_src)")
-        forward = bool(self._gen.fn_discards) or self._gen.frag_depth is not None \
-            or self._force_forward
+        self._need_vertex("draw()")
+        forward = self._forward_only()
         if forward and getattr(self.module, "SOA_QUADS", False):
             raise Unsupported(f"{self.filename}: a program that discards (or writes "
                               "gl_FragDepth) and takes derivatives (dFdx, dFdy, fwidth, "
                               "texture's implicit level) is shaded one fragment at a time on a "
                               "mesh, without 2x2 quads: not supported")
         width, height = check_size(*size)
+        verts = self.vertices(attributes, indices, uniforms=uniforms, textures=textures,
+                              threads=threads, loop_budget=loop_budget)
+        pos, indices = verts.pos_clip, verts.indices
+        if target is not None:
+            self._check_target(target, width, height, "draw(target=...)")
+        if vis is None:
+            vis = VisibilityBuffer(width, height)
+        elif (vis.width, vis.height) != (width, height):
+            raise ProgramError(f"vis is {vis.width}x{vis.height}, the draw {width}x{height}")
+        id_base = int(vis.next_id)
+        if not forward:
+            # GL writes no depth with the depth test off
+            rasterize(vis, pos, indices, cull_back=cull_back,
+                      depth_func="less" if depth_test else "always", depth_write=bool(depth_test),
+                      id_base=id_base)
+        frags = MeshFragments.of(vis, pos, indices, id_base)
+        return self._shade(frags, verts, uniforms, textures, target, clear, threads, loop_budget,
+                           forward=(vis, cull_back, depth_test) if forward else None)
+
+    def vertices(self, attributes, indices=None, *, uniforms=None, textures=None, threads=None,
+                 loop_budget=None) -> Vertices:
+        """Run the vertex stage on a mesh: a :class:`Vertices` (clip positions and outputs).
+
+        ``attributes``, ``indices``, ``uniforms`` (of either stage, by GLSL
+        name) and ``textures`` as for :meth:`draw`, which is this,
+        :func:`softgl.raster.rasterize` and :meth:`shade_visible`.  A pass
+        that rasterizes a mesh itself (into a visibility buffer it shares
+        with other meshes) rasterizes ``pos_clip`` and shades the pixels
+        with :meth:`shade_visible`.
+        """
+        self._need_vertex("vertices()")
         vg = self.vertex._gen
         attrs = vertex_attributes(vg)
         given = dict(attributes or {})
@@ -690,12 +733,8 @@ class Program:
         indices = np.ascontiguousarray(np.asarray(indices, np.int32).reshape(-1, 3))
         if indices.size and (indices.min() < 0 or indices.max() >= n):
             raise ProgramError(f"indices must lie in [0, {n - 1}]")
-        unknown = set(uniforms or {}) - set(self.uniforms)
-        if unknown:
-            raise ProgramError(f"no uniform named {sorted(unknown)[0]!r}; the program has "
-                               f"{sorted(self.uniforms)}")
+        self._check_uniform_names(uniforms)
         vu = {k: v for k, v in (uniforms or {}).items() if k in self.vertex.uniforms}
-        fu = {k: v for k, v in (uniforms or {}).items() if k in self._gen_uniform_names()}
         budget = int(loop_budget or LOOP_BUDGET)
         vouts = sorted(vg.outputs, key=lambda o: o[0])
         width_out = 4 + sum(sl.type.size for _, _, sl in vouts)
@@ -706,41 +745,75 @@ class Program:
         nthreads = threads or min(os.cpu_count() or 1, 8)
         run_vertices = self.vertex.module.run_vertices
 
-        def vertices(i0, i1):
+        def run(i0, i1):
             # each range of vertices in its own scratch; row slices stay C-contiguous
             S, SI = self.vertex._scratch()
             run_vertices(i0, i1 - i0, A[i0:i1], U, UI, T, S, SI, OUT[i0:i1], budget)
 
         vchunks = _chunks(n, nthreads) if n >= 4096 else [(0, n)]
         if len(vchunks) <= 1:
-            vertices(0, n)
+            run(0, n)
         else:
             with concurrent.futures.ThreadPoolExecutor(nthreads) as pool:
-                for f in [pool.submit(vertices, a, b) for a, b in vchunks]:
+                for f in [pool.submit(run, a, b) for a, b in vchunks]:
                     f.result()
-        pos = np.ascontiguousarray(OUT[:, :4])
-        if target is not None:
-            self._float_output("draw(target=...)")
-            color = getattr(target, "color", target)
-            if not (isinstance(color, np.ndarray) and color.dtype == np.float32
-                    and color.shape == (height, width, 4)):
-                raise ProgramError(f"target must be an ({height}, {width}, 4) float32 array or "
-                                   f"a Framebuffer of that size, got {type(target).__name__} "
-                                   f"{getattr(color, 'shape', '')}")
-        if vis is None:
-            if id_base:
-                raise ProgramError("id_base is the first triangle id in a shared vis=; "
-                                   "without one it must be 0")
-            vis = VisibilityBuffer(width, height)
-        elif (vis.width, vis.height) != (width, height):
-            raise ProgramError(f"vis is {vis.width}x{vis.height}, the draw {width}x{height}")
-        id_base = int(id_base)
-        if not forward:
-            # GL writes no depth with the depth test off
-            rasterize(vis, pos, indices, cull_back=cull_back,
-                      depth_func="less" if depth_test else "always", depth_write=bool(depth_test),
-                      id_base=id_base)
-        setup = triangle_setup(pos, indices, width, height)
+        return Vertices(np.ascontiguousarray(OUT[:, :4]), OUT, indices)
+
+    def shade_visible(self, fragments, vertices: Vertices, *, target, uniforms=None,
+                      textures=None, threads=None, loop_budget=None):
+        """Shade the pixels a mesh drew into a visibility buffer, into ``target``; return it.
+
+        ``fragments`` is a :class:`softgl.raster.MeshFragments` of the mesh
+        of ``vertices`` (:meth:`vertices`) as rasterized; ``target`` an
+        (H, W, 4) float32 array or a Framebuffer of the buffer's size, whose
+        pixels outside the mesh's are left as they are.  A program that
+        discards or writes ``gl_FragDepth`` decides its coverage while it
+        shades: draw it with :meth:`draw`.
+        """
+        self._need_vertex("shade_visible()")
+        if self._forward_only():
+            raise Unsupported(f"{self.filename}: a program that discards (or writes gl_FragDepth) "
+                              "is shaded while it is rasterized: use draw()")
+        height, width = fragments.tri_id.shape
+        self._check_target(target, width, height, "shade_visible(target=...)")
+        self._check_uniform_names(uniforms)
+        return self._shade(fragments, vertices, uniforms, textures, target, None, threads,
+                           loop_budget)
+
+    def _need_vertex(self, what):
+        if self.vertex is None:
+            raise ProgramError(f"{self.filename}: {what} needs a vertex shader: "
+                               "compile_glsl(fragment_src, vertex_src)")
+
+    def _forward_only(self):
+        return bool(self._gen.fn_discards) or self._gen.frag_depth is not None \
+            or self._force_forward
+
+    def _check_uniform_names(self, uniforms):
+        unknown = set(uniforms or {}) - set(self.uniforms)
+        if unknown:
+            raise ProgramError(f"no uniform named {sorted(unknown)[0]!r}; the program has "
+                               f"{sorted(self.uniforms)}")
+
+    def _check_target(self, target, width, height, what):
+        self._float_output(what)
+        color = getattr(target, "color", target)
+        if not (isinstance(color, np.ndarray) and color.dtype == np.float32
+                and color.shape == (height, width, 4)):
+            raise ProgramError(f"target must be an ({height}, {width}, 4) float32 array or "
+                               f"a Framebuffer of that size, got {type(target).__name__} "
+                               f"{getattr(color, 'shape', '')}")
+
+    def _shade(self, frags, verts, uniforms, textures, target, clear, threads, loop_budget,
+               forward=None):
+        """The fragment stage over ``frags`` (or, with ``forward`` = (vis, cull_back,
+        depth_test), rasterized and shaded in GL's fragment order)."""
+        tri_id, id_base, setup, indices = frags
+        height, width = tri_id.shape
+        pos, VARY = verts.pos_clip, verts.outputs
+        fu = {k: v for k, v in (uniforms or {}).items() if k in self._gen_uniform_names()}
+        budget = int(loop_budget or LOOP_BUDGET)
+        nthreads = threads or min(os.cpu_count() or 1, 8)
         if "gl_FrontFacing" in self._gen.inputs and len(indices):
             p = pos.astype(np.float64)[indices]                      # (T, 3, 4)
             front = (np.linalg.det(p[:, :, [0, 1, 3]]) > 0).astype(np.int32)
@@ -748,28 +821,30 @@ class Program:
             front = np.zeros(1, np.int32)                            # not read
         col_of = {}
         k = 4
-        for _, name, sl in vouts:
+        for _, name, sl in sorted(self.vertex._gen.outputs, key=lambda o: o[0]):
             col_of[name] = k
             k += sl.type.size
         vcol = np.array([col_of[name] for name, _, _ in fragment_varyings(self._gen)] or [0],
                         np.int64)
-        VARY = OUT
         U2, UI2 = self.pack_uniforms(fu)
         T2 = self.bind_textures({k2: v for k2, v in (textures or {}).items()
                                  if k2 in self.samplers})
         k_out = len(self.outputs)
+        color = getattr(target, "color", target)
         direct = target is not None and k_out == 1 and color.flags.c_contiguous
         if direct:
             out = color.reshape(1, height, width, 4)         # written in place
         else:
             out = np.empty((k_out, height, width, 4), np.float32)
-            out[:] = np.asarray(clear, np.float32)
+            out[:] = np.asarray(clear if clear is not None else 0.0, np.float32)
         cw = np.ascontiguousarray(pos[:, 3].astype(np.float64))
         cz = np.ascontiguousarray(pos[:, 2].astype(np.float64))
-        if forward:
-            self._forward(vis, pos, indices, cull_back, depth_test, id_base, setup, cw, cz, front,
-                          VARY, vcol, U2, UI2, T2, out, budget, nthreads)
-            return self._finish_draw(out, target, direct, vis, id_base, len(indices))
+        mesh = (setup, indices, cw, cz, front, VARY, vcol, U2, UI2, T2)
+        if forward is not None:
+            vis, cull_back, depth_test = forward
+            self._forward(vis, pos, cull_back, depth_test, id_base, mesh, out, budget, nthreads)
+            vis.reserve(id_base, len(indices))
+            return self._finish_draw(out, target, direct, tri_id, id_base, len(indices))
         run = self.module.shade_mesh
         chunks = _chunks(height, nthreads * 4)
         if self.backend == "soa":
@@ -779,8 +854,7 @@ class Program:
 
         def part(rows):
             S2, SI2 = self._scratch()
-            run(rows[0], rows[1], width, height, vis.tri_id, id_base, setup, indices, cw, cz,
-                front, VARY, vcol, U2, UI2, T2, S2, SI2, out, budget)
+            run(rows[0], rows[1], width, height, tri_id, id_base, *mesh, S2, SI2, out, budget)
 
         if nthreads <= 1:
             for ch in chunks:
@@ -789,25 +863,26 @@ class Program:
             with concurrent.futures.ThreadPoolExecutor(nthreads) as pool:
                 for f in [pool.submit(part, ch) for ch in chunks]:
                     f.result()
-        return self._finish_draw(out, target, direct, vis, id_base, len(indices))
+        return self._finish_draw(out, target, direct, tri_id, id_base, len(indices))
 
     #: draw() shades forward even when the program never discards (tests compare the paths)
     _force_forward = False
 
-    def _finish_draw(self, out, target, direct, vis, id_base, n_tri):
+    def _finish_draw(self, out, target, direct, tri_id, id_base, n_tri):
         if target is None:
             return self._typed(0, out[0])
         if not direct:
             color = getattr(target, "color", target)
-            ids = vis.tri_id
+            ids = tri_id
             won = (ids >= id_base) & (ids < id_base + n_tri)
             np.copyto(color, out[0], where=won[:, :, None])
         return target
 
-    def _forward(self, vis, pos, indices, cull_back, depth_test, id_base, setup, cw, cz, front,
-                 VARY, vcol, U, UI, T, out, budget, nthreads):
+    def _forward(self, vis, pos, cull_back, depth_test, id_base, mesh, out, budget, nthreads):
         """Forward shading (``forward_mesh``): GL's per-fragment order, for ``discard`` and
-        ``gl_FragDepth``."""
+        ``gl_FragDepth``.  ``mesh``: the arrays the mesh kernels take after ``id_base``
+        (setup, indices, w and z per vertex, facing, varyings and their columns, the
+        fragment stage's uniforms and textures)."""
         import contextlib
 
         from .. import config
@@ -815,7 +890,7 @@ class Program:
         from ..raster.tile import DEPTH_ALWAYS, DEPTH_LESS
 
         height, width = vis.shape
-        pos, indices = _check_geometry(pos, indices)
+        pos, indices = _check_geometry(pos, mesh[1])
         pieces = _prepare(pos, indices, width, height, bool(cull_back))   # this call's own arrays
         if not pieces.count:
             return
@@ -827,8 +902,7 @@ class Program:
             S, SI = self._scratch()
             run(k, nparts, pieces.tile_start, pieces.tile_items, pieces.edges, pieces.bbox,
                 pieces.zplane, pieces.ids, config.TILE_SIZE, pieces.ntx, width, height,
-                vis.tri_id, vis.depth, func, bool(depth_test), id_base, setup, indices, cw, cz,
-                front, VARY, vcol, U, UI, T, S, SI, out, budget)
+                vis.tri_id, vis.depth, func, bool(depth_test), id_base, *mesh, S, SI, out, budget)
 
         lock = getattr(vis, "_lock", None)
         with lock if lock is not None else contextlib.nullcontext():

@@ -11,6 +11,7 @@ Pipeline (each stage its own module, as llvmpipe splits setup / scene / rast)::
       -> tile.py              prange over tiles: exact early-z reject per tile,
                               exact int64 row spans, vectorised float32 depth
                               test, write the visibility buffer
+      -> spans.py             a row's pixels of one mesh, a run at a time
       -> interp.py / your     perspective-correct barycentrics recomputed per
          fragment kernel      pixel from the triangle's homogeneous edge
                               functions; interpolate varyings; shade
@@ -101,13 +102,14 @@ Public API: :class:`VisibilityBuffer`, :func:`rasterize`,
 
 from .visibility import RasterStats, VisibilityBuffer, rasterize
 from .interp import (
-    barycentric_derivatives, barycentrics, interpolate, interpolate3, pixel_center, triangle_setup,
-    vertex_weights, window_depth,
+    MeshFragments, barycentric_derivatives, barycentrics, interpolate, interpolate3, pixel_center,
+    triangle_setup, vertex_weights, window_depth,
 )
 from .forward import draw, shade_fullscreen
+from .spans import next_run
 
 __all__ = [
     "VisibilityBuffer", "RasterStats", "rasterize", "triangle_setup", "barycentrics",
     "barycentric_derivatives", "window_depth", "pixel_center", "interpolate", "vertex_weights",
-    "interpolate3", "draw", "shade_fullscreen",
+    "interpolate3", "MeshFragments", "next_run", "draw", "shade_fullscreen",
 ]

@@ -89,8 +89,8 @@ from .. import config
 from .._jit import kernel, shader_kernel, user_call_kernel
 from .interp import barycentrics, triangle_setup
 from .tile import (
-    DEPTH_ALWAYS, DEPTH_LEQUAL, classify_rect, depth_bounds, depth_passes, piece_depth,
-    row_depth_base, row_span, tile_max_depth_bits, tile_rect,
+    DEPTH_ALWAYS, DEPTH_LEQUAL, classify_rect, covers_tile, depth_passes, piece_depth,
+    piece_in_tile, row_depth_base, row_walk, tile_max_depth_bits, tile_rect, walk_row,
 )
 from .visibility import _check_geometry, _depth_func, _prepare
 
@@ -196,7 +196,8 @@ def _draw_tiles(part, nparts, tile_start, tile_items, edges, bbox, zplane, ids, 
         if _any_failed(failed):
             return
         v = np.empty(nv, np.float32)
-        c_lo, c_hi, py_lo, py_hi = tile_rect(k, ntx, tile, width, height)
+        rect = tile_rect(k, ntx, tile, width, height)
+        c_lo, c_hi, py_lo, py_hi = rect
         # Early-z as in tile.raster_tiles: skip pieces that fail everywhere.
         zfar = 1.0
         if early_z:
@@ -204,23 +205,13 @@ def _draw_tiles(part, nparts, tile_start, tile_items, edges, bbox, zplane, ids, 
             zfar = np.float64(zfar_f32[0])
         for j in range(tile_start[k], tile_start[k + 1]):
             p = tile_items[j]
-            x0 = max(np.int64(bbox[p, 0]), c_lo)
-            x1 = min(np.int64(bbox[p, 2]), c_hi)
-            y0 = max(np.int64(bbox[p, 1]), py_lo)
-            y1 = min(np.int64(bbox[p, 3]), py_hi)
-            if x0 > x1 or y0 > y1:
+            drawn, x0, x1, y0, y1, zhi = piece_in_tile(bbox, zplane, p, rect, early_z, zfar, leq)
+            if not drawn:
                 continue
-            zlo = 0.0
-            zhi = 1.0
-            if early_z:
-                zlo, zhi = depth_bounds(zplane, p, x0, x1, y0, y1)
-                if zlo > zfar or (zlo == zfar and not leq):
-                    continue
             mask = classify_rect(edges, p, x0, x1, y0, y1)
             if mask < 0:
                 continue
-            if early_z and depth_write and mask == 0 and x0 == c_lo and x1 == c_hi \
-                    and y0 == py_lo and y1 == py_hi:
+            if early_z and depth_write and covers_tile(mask, x0, x1, y0, y1, rect):
                 zfar = min(zfar, zhi)
             t = ids[p]
             i0 = indices[t, 0]
@@ -230,8 +221,13 @@ def _draw_tiles(part, nparts, tile_start, tile_items, edges, bbox, zplane, ids, 
             zx = zplane[p, 1]
             zy = zplane[p, 2]
             zx32 = np.float32(zx)
+            # The same row walk as tile.raster_piece; the pixels then go one
+            # at a time, as each one calls the fragment function (the
+            # visibility path's depth span is a select-and-store SIMD loop,
+            # which a call per pixel rules out).
+            walk = row_walk(edges, p, mask, y0)
             for py in range(y0, y1 + 1):
-                lo, hi = row_span(edges, p, py, x0, x1, mask)
+                lo, hi, walk = walk_row(walk, x0, x1)
                 if lo > hi:
                     continue
                 r = height - 1 - py

@@ -41,11 +41,14 @@ A degenerate triangle (``det M == 0``, an edge-on triangle, which covers
 no pixels anyway) gets constant barycentrics (1/3, 1/3, 1/3).
 """
 
+from typing import NamedTuple
+
 import numpy as np
 from numba import prange
 
 from .._jit import kernel, parallel_kernel
 from ..buffers import out_array
+from .spans import NO_MASK, row_fragments
 from .visibility import _check_geometry
 
 _THIRD = 1.0 / 3.0
@@ -201,14 +204,13 @@ def window_depth(setup, t, x, y, z0, z1, z2):
 @parallel_kernel
 def _interpolate(tri_id, setup, indices, varyings, id_lo, out):
     height = tri_id.shape[0]
-    width = tri_id.shape[1]
     nv = varyings.shape[1]
     for r in prange(height):
         y = height - r - 0.5
-        for c in range(width):
-            t = tri_id[r, c] - id_lo
-            if t < 0 or t >= indices.shape[0]:
-                continue
+        cols, tris, n = row_fragments(tri_id, r, id_lo, indices.shape[0], NO_MASK, False)
+        for i in range(n):
+            c = cols[i]
+            t = tris[i]
             b0, b1, b2 = barycentrics(setup, t, c + 0.5, y)
             i0 = indices[t, 0]
             i1 = indices[t, 1]
@@ -250,3 +252,31 @@ def interpolate(vis, setup, indices, varyings, *, id_base=0, fill=0.0):
     out = np.full(tri_id.shape + (varyings.shape[1],), fill, np.float32)
     _interpolate(tri_id, np.ascontiguousarray(setup, np.float64), indices, varyings, int(id_base), out)
     return out
+
+
+class MeshFragments(NamedTuple):
+    """The pixels one mesh drew into a visibility buffer, and how to interpolate over them.
+
+    ``tri_id`` the buffer's (H, W) int32 ids; ``id_base`` the mesh's first
+    id there (:func:`~softgl.raster.rasterize`'s); ``setup`` its
+    :func:`~softgl.raster.triangle_setup` (T, 9) float64; ``indices`` its
+    (T, 3) int32 triangles.
+    """
+
+    tri_id: np.ndarray
+    id_base: int
+    setup: np.ndarray
+    indices: np.ndarray
+
+    @classmethod
+    def of(cls, vis, pos_clip, indices, id_base=0, *, setup_out=None):
+        """The fragments of the mesh ``(pos_clip, indices)`` rasterized into ``vis`` with ``id_base``.
+
+        ``vis`` is a :class:`~softgl.raster.VisibilityBuffer` (or its
+        ``tri_id``); ``setup_out`` an optional (T, 9) float64 array for
+        the setup (a pass that draws every frame keeps one).
+        """
+        tri_id = getattr(vis, "tri_id", vis)
+        height, width = tri_id.shape
+        setup = triangle_setup(pos_clip, indices, width, height, out=setup_out)   # checks both
+        return cls(tri_id, int(id_base), setup, np.ascontiguousarray(indices))

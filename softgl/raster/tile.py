@@ -77,36 +77,6 @@ def classify_rect(edges, p, x0, x1, y0, y1):
 
 
 @exact_kernel(inline="always")
-def _span_edge(a, r, lo, hi):
-    """Columns of [lo, hi] with ``a px + r >= 0`` (exact, see the module docstring)."""
-    if a > 0:
-        q = np.ceil(np.float64(-r) / np.float64(a))
-        if q > np.float64(lo):
-            lo = np.int64(min(q, np.float64(hi + 1)))
-    elif a < 0:
-        q = np.floor(np.float64(r) / np.float64(-a))
-        if q < np.float64(hi):
-            hi = np.int64(max(q, np.float64(lo - 1)))
-    elif r < 0:
-        hi = lo - 1
-    return lo, hi
-
-
-@exact_kernel(inline="always")
-def row_span(edges, p, py, lo, hi, mask):
-    """Columns ``[lo, hi]`` of row ``py`` inside piece p (empty when lo > hi).
-
-    Only the edges in ``mask`` (from :func:`classify_rect`) are tested.
-    The tile kernels step the same bounds from row to row instead
-    (:func:`edge_walker`, :func:`edge_step`); this is the direct form.
-    """
-    for e in range(3):
-        if (mask >> e) & 1:
-            lo, hi = _span_edge(edges[p, 3 * e], edges[p, 3 * e + 1] * py + edges[p, 3 * e + 2], lo, hi)
-    return lo, hi
-
-
-@exact_kernel(inline="always")
 def _floor_div(n, d):
     """floor(n / d) and the remainder in [0, d), for d > 0 (exact via float64, |n| < 2**53)."""
     q = np.int64(np.floor(np.float64(n) / np.float64(d)))
@@ -164,6 +134,79 @@ def edge_clip(kind, q, r, lo, hi):
     hi = min(hi, q) if kind < 0 else hi
     hi = lo - 1 if (kind == 0 and r < 0) else hi
     return lo, hi
+
+
+@exact_kernel(inline="always")
+def _edge_of(edges, p, e, mask):
+    """Edge e of piece p as (a, b, c), or (0, 0, 0) (no bound) when it is not in ``mask``."""
+    if (mask >> e) & 1:
+        return edges[p, 3 * e], edges[p, 3 * e + 1], edges[p, 3 * e + 2]
+    return edges[p, 3 * e] * 0, edges[p, 3 * e] * 0, edges[p, 3 * e] * 0
+
+
+@exact_kernel(inline="always")
+def row_walk(edges, p, mask, y0):
+    """The walk over piece p's rows from ``y0`` up: one :func:`edge_walker` per edge in ``mask``.
+
+    The forward tile loops (:mod:`softgl.raster.forward`'s and the GLSL
+    compiler's ``forward_mesh``) take a piece's covered span of each row
+    from :func:`walk_row`; :func:`raster_piece` writes the same walk out.
+    """
+    a0, b0, c0 = _edge_of(edges, p, 0, mask)
+    a1, b1, c1 = _edge_of(edges, p, 1, mask)
+    a2, b2, c2 = _edge_of(edges, p, 2, mask)
+    k0, q0, m0, sq0, sr0, d0, r0 = edge_walker(a0, b0, c0, y0)
+    k1, q1, m1, sq1, sr1, d1, r1 = edge_walker(a1, b1, c1, y0)
+    k2, q2, m2, sq2, sr2, d2, r2 = edge_walker(a2, b2, c2, y0)
+    return (k0, q0, m0, sq0, sr0, d0, r0, b0, k1, q1, m1, sq1, sr1, d1, r1, b1,
+            k2, q2, m2, sq2, sr2, d2, r2, b2)
+
+
+@exact_kernel(inline="always")
+def walk_row(walk, x0, x1):
+    """The span ``[lo, hi]`` of the walk's current row inside [x0, x1] (empty when lo > hi), and
+    the walk at the next row."""
+    (k0, q0, m0, sq0, sr0, d0, r0, b0, k1, q1, m1, sq1, sr1, d1, r1, b1,
+     k2, q2, m2, sq2, sr2, d2, r2, b2) = walk
+    lo, hi = edge_clip(k0, q0, r0, x0, x1)
+    lo, hi = edge_clip(k1, q1, r1, lo, hi)
+    lo, hi = edge_clip(k2, q2, r2, lo, hi)
+    q0, m0, r0 = edge_step(k0, q0, m0, sq0, sr0, d0, r0, b0)
+    q1, m1, r1 = edge_step(k1, q1, m1, sq1, sr1, d1, r1, b1)
+    q2, m2, r2 = edge_step(k2, q2, m2, sq2, sr2, d2, r2, b2)
+    return lo, hi, (k0, q0, m0, sq0, sr0, d0, r0, b0, k1, q1, m1, sq1, sr1, d1, r1, b1,
+                    k2, q2, m2, sq2, sr2, d2, r2, b2)
+
+
+@exact_kernel(inline="always")
+def piece_in_tile(bbox, zplane, p, tile_rect, early_z, zfar, leq):
+    """Piece p's bounding box clipped to the tile, and whether the tile loop draws it.
+
+    ``tile_rect`` is :func:`tile_rect`'s.  With ``early_z`` a piece whose
+    nearest depth in the rectangle is not nearer than the tile's ``zfar``
+    is not drawn (every fragment would fail).  Returns
+    ``(draw, x0, x1, y0, y1, zhi)``, ``zhi`` the bound on its farthest depth.
+    """
+    c_lo, c_hi, py_lo, py_hi = tile_rect
+    x0 = max(np.int64(bbox[p, 0]), c_lo)
+    x1 = min(np.int64(bbox[p, 2]), c_hi)
+    y0 = max(np.int64(bbox[p, 1]), py_lo)
+    y1 = min(np.int64(bbox[p, 3]), py_hi)
+    zhi = 1.0
+    if x0 > x1 or y0 > y1:
+        return False, x0, x1, y0, y1, zhi
+    if early_z:
+        zlo, zhi = depth_bounds(zplane, p, x0, x1, y0, y1)
+        if zlo > zfar or (zlo == zfar and not leq):
+            return False, x0, x1, y0, y1, zhi
+    return True, x0, x1, y0, y1, zhi
+
+
+@exact_kernel(inline="always")
+def covers_tile(mask, x0, x1, y0, y1, tile_rect):
+    """Whether a piece with :func:`classify_rect`'s ``mask`` over [x0, x1] x [y0, y1] fills the tile."""
+    c_lo, c_hi, py_lo, py_hi = tile_rect
+    return mask == 0 and x0 == c_lo and x1 == c_hi and y0 == py_lo and y1 == py_hi
 
 
 _F32_0 = np.float32(0.0)
@@ -241,10 +284,13 @@ def raster_piece(edges, zplane, p, x0, x1, y0, y1, anchor, tid, width, height, l
     zy = zplane[p, 2]
     zx32 = np.float32(zx)
     # Exact per-row bound walkers for the edges that cross the rectangle;
-    # the others are (0, 0, 0): no bound, never negative.
-    a0, b0, c0 = (edges[p, 0], edges[p, 1], edges[p, 2]) if mask & 1 else (0, 0, 0)
-    a1, b1, c1 = (edges[p, 3], edges[p, 4], edges[p, 5]) if mask & 2 else (0, 0, 0)
-    a2, b2, c2 = (edges[p, 6], edges[p, 7], edges[p, 8]) if mask & 4 else (0, 0, 0)
+    # the others are (0, 0, 0): no bound, never negative.  This is
+    # row_walk / walk_row written out: inlined into raster_tiles' prange,
+    # the walk's tuple carried through the row loop fails Numba's
+    # parallel-loop analysis (array_analysis, Numba 0.68).
+    a0, b0, c0 = _edge_of(edges, p, 0, mask)
+    a1, b1, c1 = _edge_of(edges, p, 1, mask)
+    a2, b2, c2 = _edge_of(edges, p, 2, mask)
     k0, q0, m0, sq0, sr0, d0, r0 = edge_walker(a0, b0, c0, y0)
     k1, q1, m1, sq1, sr1, d1, r1 = edge_walker(a1, b1, c1, y0)
     k2, q2, m2, sq2, sr2, d2, r2 = edge_walker(a2, b2, c2, y0)
@@ -346,27 +392,18 @@ def raster_tiles(tile_start, tile_items, edges, bbox, zplane, ids, width, height
     zfar_f32 = zfar_bits.view(np.float32)
     for kk in prange(ntiles):
         k = order[kk]
-        c_lo, c_hi, py_lo, py_hi = tile_rect(k, ntx, tile, width, height)
+        rect = tile_rect(k, ntx, tile, width, height)
+        c_lo, c_hi, py_lo, py_hi = rect
         zfar = 1.0
         if not always:
             zfar_bits[k] = tile_max_depth_bits(bits, c_lo, c_hi, py_lo, py_hi, width, height)
             zfar = np.float64(zfar_f32[k])
         for j in range(tile_start[k], tile_start[k + 1]):
             p = tile_items[j]
-            x0 = max(np.int64(bbox[p, 0]), c_lo)
-            x1 = min(np.int64(bbox[p, 2]), c_hi)
-            y0 = max(np.int64(bbox[p, 1]), py_lo)
-            y1 = min(np.int64(bbox[p, 3]), py_hi)
-            if x0 > x1 or y0 > y1:
+            drawn, x0, x1, y0, y1, zhi = piece_in_tile(bbox, zplane, p, rect, not always, zfar, leq)
+            if not drawn:
                 continue
-            zlo = 0.0
-            zhi = 1.0
-            if not always:
-                zlo, zhi = depth_bounds(zplane, p, x0, x1, y0, y1)
-                if zlo > zfar or (zlo == zfar and not leq):
-                    continue
             mask = raster_piece(edges, zplane, p, x0, x1, y0, y1, c_lo, np.int32(id_base + ids[p]),
                                 width, height, leq, always, write, tri_id, depth)
-            if mask == 0 and write and not always and x0 == c_lo and x1 == c_hi \
-                    and y0 == py_lo and y1 == py_hi:
+            if write and not always and covers_tile(mask, x0, x1, y0, y1, rect):
                 zfar = min(zfar, zhi)

@@ -35,6 +35,10 @@ class VisibilityBuffer:
 
     ``tri_id`` (H, W) int32, -1 where nothing was drawn; ``depth`` (H, W)
     float32 window depth in [0, 1], cleared to 1.0.  Row 0 is the top row.
+    ``next_id``: one past the largest id a draw since the last
+    :meth:`clear` could write (0 after a clear), the ``id_base`` a further
+    mesh takes so that its ids follow the earlier meshes' (what
+    :meth:`softgl.compiler.Program.draw` does).
 
     Safe to share between threads: :func:`rasterize` holds the buffer's
     lock for the whole call (see :mod:`softgl.raster`); :meth:`clear` takes
@@ -48,6 +52,7 @@ class VisibilityBuffer:
         self.height = height
         self.tri_id = np.full((height, width), -1, np.int32)
         self.depth = np.ones((height, width), np.float32)
+        self.next_id = 0
         # rasterize()'s setup arrays, kept from one call to the next: a
         # fresh multi-megabyte array is fresh pages from the OS, and their
         # first-touch faults cost as much as the setup itself
@@ -64,6 +69,11 @@ class VisibilityBuffer:
         with self._lock:
             self.tri_id.fill(-1)
             self.depth.fill(depth)
+            self.next_id = 0
+
+    def reserve(self, id_base: int, triangles: int):
+        """Note that a mesh of ``triangles`` drew with ``id_base`` (raises ``next_id`` past it)."""
+        self.next_id = max(self.next_id, int(id_base) + int(triangles))
 
     def __getstate__(self):
         state = self.__dict__.copy()
@@ -73,6 +83,7 @@ class VisibilityBuffer:
 
     def __setstate__(self, state):
         self.__dict__.update(state)
+        self.__dict__.setdefault("next_id", 0)
         self._lock = threading.RLock()
 
     def __repr__(self):
@@ -211,4 +222,5 @@ def rasterize(vis: VisibilityBuffer, pos_clip, indices, *, cull_back=False, dept
                              pieces.ntx, func, bool(depth_write), id_base, vis.tri_id.reshape(-1),
                              vis.depth.reshape(-1),
                              tile_order(pieces.ntx * pieces.nty, numba.get_num_threads()))
+        vis.reserve(id_base, indices.shape[0])
         return RasterStats(indices.shape[0], pieces.count, int(pieces.tile_items.shape[0]))

@@ -3,7 +3,7 @@
 import numpy as np
 from numba import prange
 
-from .._jit import kernel, parallel_kernel
+from .._jit import parallel_kernel
 from ..rows import row_stride
 
 

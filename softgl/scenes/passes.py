@@ -46,8 +46,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..raster import triangle_setup
-from ..shaders import aurora, snow, water
+from ..raster import MeshFragments
+from ..shaders import aurora
 from .masks import copy_where_ids, id_range_mask, stencil_clear
 from .post import run_post
 
@@ -82,7 +82,7 @@ class FrameState:
         self.n_terrain = 0                      # terrain ids in the main buffer: [0, n_terrain)
         self.static = None                      # the still camera's kept layers, or None
         self.terrain_clip = None                # (clip positions, triangles, view) of the main view
-        self.water_clip = self.water_world = None
+        self.water_clip = self.water_verts = None     # the water's clip positions, vertex outputs
         self.water_mask = None                  # where the water can read its targets
         self.frame = None                       # the frame so far (snow on)
         self._sky = None
@@ -137,8 +137,7 @@ class Coverage(Pass):
             if fs.on("terrain"):
                 fs.terrain_clip = r._terrain(vis, fi.view_proj, "main", fs.triangles["main"])
         if fs.on("water"):
-            fs.water_clip, fs.water_world = water.water_vertex(r.water_xz, fi.view_proj, fi.t,
-                                                               fs.scene.water)
+            fs.water_clip, fs.water_verts = r.stages.water_vertices(fs)
             r._rasterize(vis, fs.water_clip, r.water_idx, id_base=fs.n_terrain)
             rx, ry = r.reflection_margin()
             fs.water_mask = id_range_mask(vis.tri_id, fs.n_terrain,
@@ -209,15 +208,10 @@ class WaterShading(Pass):
     def run(self, fs):
         if not fs.on("water"):
             return
-        r, s, fi = fs.renderer, fs.scene, fs.inputs
-        fb = r.main
-        setup = triangle_setup(fs.water_clip, r.water_idx, fb.width, fb.height,
-                               out=r._water_setup)
-        water.shade_water(fb.color, r.vis.tri_id, fs.n_terrain, setup, r.water_idx,
-                          fs.water_world, fi.t, r.reflection_tex, r.refraction_tex,
-                          r.height_tex, s.water, fs.eye, s.terrain, view_proj=fi.view_proj,
-                          mirror_view_proj=fi.mirror_view_proj,
-                          sky=fs.sky if fs.on("sky") else None)
+        r = fs.renderer
+        frags = MeshFragments.of(r.vis, fs.water_clip, r.water_idx, fs.n_terrain,
+                                 setup_out=r._water_setup)
+        r.stages.shade_water(r.main.color, frags, fs.water_verts, fs)
 
 
 class Sky(Pass):
@@ -228,7 +222,7 @@ class Sky(Pass):
     def run(self, fs):
         if fs.on("sky"):
             r = fs.renderer
-            aurora.shade_sky(r.main.color, np.less(r.vis.tri_id, 0, out=r._sky_mask), fs.sky)
+            r.stages.shade_sky(r.main.color, np.less(r.vis.tri_id, 0, out=r._sky_mask), fs)
 
 
 class Snow(Pass):
@@ -237,10 +231,9 @@ class Snow(Pass):
     writes = ("frame",)
 
     def run(self, fs):
-        s, color, out = fs.scene, fs.renderer.main.color, fs.out
+        color, out = fs.renderer.main.color, fs.out
         if fs.on("snow"):
-            u = snow.SnowUniforms(time=fs.inputs.t, count=s.snow_count, intensity=s.snow_intensity)
-            fs.frame = snow.apply_snow(color, u, method=s.snow, out=out)
+            fs.frame = fs.renderer.stages.snow(color, fs)
         elif out is not None:
             np.copyto(out, color)
             fs.frame = out

@@ -19,11 +19,12 @@ import numpy as np
 
 from ..buffers import out_array
 from ..framebuffer import Framebuffer
-from ..raster import VisibilityBuffer, rasterize, triangle_setup
+from ..raster import MeshFragments, VisibilityBuffer, rasterize
 from ..shaders import terrain, water
 from ..texture import Texture2D
 from . import warm
 from .passes import CLEAR, FRAME, FrameState, run_timed
+from .stages import PortStages
 
 
 _StaticLayers = namedtuple("_StaticLayers", "tri_id depth color mirror beyond")
@@ -36,17 +37,19 @@ class Renderer:
     (its targets and work arrays are reused from frame to frame), so calls
     from several threads run one after another and each returns the frame
     a lone call would.  For frames in parallel, use one renderer per thread
-    or process.  For a scene with ``shaders="glsl"`` it returns a
-    :class:`~softgl.scenes.glsl_frame.GLSLRenderer`, which renders the same
-    frame from the compiled GLSL originals.
+    or process.  The passes reach the shaders through ``stages``
+    (:mod:`softgl.scenes.stages`): the hand ports, or for a scene with
+    ``shaders="glsl"`` the compiled GLSL originals (``Renderer(scene)`` is
+    then a :class:`~softgl.scenes.glsl_frame.GLSLRenderer`).
     """
 
+    stages_class = PortStages
+
     def __new__(cls, scene):
-        # a scene drawn from its GLSL originals has its own renderer (same interface)
         if cls is Renderer and getattr(scene, "shaders", "ports") == "glsl":
             from .glsl_frame import GLSLRenderer
 
-            return GLSLRenderer(scene)
+            cls = GLSLRenderer
         return super().__new__(cls)
 
     def __init__(self, scene):
@@ -63,12 +66,13 @@ class Renderer:
         self.terrain_world, self.terrain_normal = terrain.terrain_geometry(
             self.uv, self.height, scene.terrain)
         self.normal_map = Texture2D(scene.normal_image, filter="linear", wrap="repeat")
-        self.height_tex = Texture2D(self.height[:, :, None], filter="linear", wrap="clamp_to_edge")
         self.main = Framebuffer(w, h, depth=False)
         self.reflection = Framebuffer(w, h, depth=False)
         self.refraction = Framebuffer(w, h, depth=False)
-        self.reflection_tex = self.reflection.color_texture(filter="linear", wrap="clamp_to_edge")
-        self.refraction_tex = self.refraction.color_texture(filter="linear", wrap="clamp_to_edge")
+        self.water_textures = water.WaterTextures(
+            self.reflection.color_texture(filter="linear", wrap="clamp_to_edge"),
+            self.refraction.color_texture(filter="linear", wrap="clamp_to_edge"),
+            Texture2D(self.height[:, :, None], filter="linear", wrap="clamp_to_edge"))
         self.targets = {"reflection": self.reflection, "refraction": self.refraction}
         self.vis = VisibilityBuffer(w, h)
         self.target_vis = {name: VisibilityBuffer(w, h) for name in self.targets}
@@ -96,6 +100,7 @@ class Renderer:
         self._terrain_idx_dry = np.ascontiguousarray(self.terrain_idx[keep])
         keep = tri_y.min(axis=1) <= level + np.float32(self._swell_bound)
         self._terrain_idx_wet = np.ascontiguousarray(self.terrain_idx[keep])
+        self.stages = self.stages_class(self)
 
     # ------------------------------------------------- what the passes share
     def _terrain_triangles(self, camera, eye, under):
@@ -130,18 +135,15 @@ class Renderer:
 
     def _terrain(self, vis, view_proj, which, idx):
         """The terrain's triangles ``idx`` of view ``which`` rasterized into ``vis``."""
-        pos = terrain.to_clip(self.terrain_world, view_proj, out=self._clip[which])
+        pos, verts = self.stages.terrain_vertices(view_proj, which, idx)
         self._rasterize(vis, pos, idx)
-        return pos, idx, which
+        return pos, idx, which, verts
 
     def _shade_terrain(self, fb, vis, geo, eye, mask=None):
         """The terrain of ``geo`` (from :meth:`_terrain`) shaded into ``fb`` where ``vis`` has it."""
-        pos, idx, which = geo
-        world, normal = self.terrain_world, self.terrain_normal
-        setup = triangle_setup(pos, idx, fb.width, fb.height,
-                               out=self._setup[which][:idx.shape[0]])
-        terrain.shade_terrain(fb.color, vis.tri_id, 0, setup, idx, world, normal,
-                              self.uv, self.normal_map, self.scene.shading, eye, mask)
+        pos, idx, which, verts = geo
+        frags = MeshFragments.of(vis, pos, idx, setup_out=self._setup[which][:idx.shape[0]])
+        self.stages.shade_terrain(fb, frags, verts, eye, mask)
 
     def reflection_margin(self):
         """How far (rx, ry) in pixels a water lookup can stray from its own pixel.

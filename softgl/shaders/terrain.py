@@ -25,7 +25,8 @@ from ..buffers import out_array
 from ..glsl import clamp, cross3, dot3, length3, mix, normalize3
 from ..glsl import fastmath
 from ..config import SPAN_CHUNK
-from ..raster import interpolate3, vertex_weights
+from ..raster import MeshFragments, interpolate3, vertex_weights
+from ..raster.spans import NO_MASK, next_run, row_fragments
 from ..rows import row_stride
 from ..texture import base_level_linear, bilinear_blend, bilinear_footprint, texture
 from .grid import grid_triangles
@@ -255,18 +256,16 @@ def _shade_terrain_reference(out, tri_id, id_lo, setup, indices, world, normal, 
     # One fragment at a time: the obvious form, which the span kernel below
     # is tested against.
     height = tri_id.shape[0]
-    width = tri_id.shape[1]
     n_tri = indices.shape[0]
     eye, light_pos, light_color, ambient, albedo, fog_color, fog_density, bump = \
         _shading_uniforms(u)
     tiling = u[_U_TILING]
     for r in prange(height):
         y = height - r - 0.5
-        for c in range(width):
-            t = tri_id[r, c] - id_lo
-            if t < 0 or t >= n_tri or (use_mask and mask[r, c] == 0):
-                continue
-            w = vertex_weights(setup, indices, t, c + 0.5, y)
+        cols, tris, n = row_fragments(tri_id, r, id_lo, n_tri, mask, use_mask)
+        for i in range(n):
+            c = cols[i]
+            w = vertex_weights(setup, indices, tris[i], c + 0.5, y)
             p = interpolate3(world, w)
             n = interpolate3(normal, w)
             f0, f1, f2, i0, i1, i2 = w
@@ -346,43 +345,43 @@ def _shade_terrain(out, tri_id, id_lo, setup, indices, world, normal, uv, texels
         f = np.empty(_N_FLOAT * _CHUNK, np.float32)
         k = np.empty(4 * _CHUNK, np.int32)
         cols = np.empty(_CHUNK, np.int64)
-        n = 0
-        for c in range(width):
-            t = tri_id[r, c] - id_lo
-            if t >= 0 and t < n_tri and not (use_mask and mask[r, c] == 0):
-                w = vertex_weights(setup, indices, t, c + 0.5, y)
+        tris = np.empty(_CHUNK, np.int64)
+        c = 0
+        while c < width:
+            n, c = next_run(tri_id, r, c, id_lo, n_tri, mask, use_mask, cols, tris)
+            for i in range(n):
+                w = vertex_weights(setup, indices, tris[i], cols[i] + 0.5, y)
                 p = interpolate3(world, w)
                 nn = interpolate3(normal, w)
                 f0, f1, f2, i0, i1, i2 = w
-                f[_PX + n] = p[0]
-                f[_PY + n] = p[1]
-                f[_PZ + n] = p[2]
-                f[_NX + n] = nn[0]
-                f[_NY + n] = nn[1]
-                f[_NZ + n] = nn[2]
-                f[_TU + n] = f0 * uv[i0, 0] + f1 * uv[i1, 0] + f2 * uv[i2, 0]
-                f[_TV + n] = f0 * uv[i0, 1] + f1 * uv[i1, 1] + f2 * uv[i2, 1]
-                cols[n] = c
-                n += 1
-            # one call site with plain int64 arguments: one compiled chunk kernel
-            if n == _CHUNK or (n > 0 and c == width - 1):
+                f[_PX + i] = p[0]
+                f[_PY + i] = p[1]
+                f[_PZ + i] = p[2]
+                f[_NX + i] = nn[0]
+                f[_NY + i] = nn[1]
+                f[_NZ + i] = nn[2]
+                f[_TU + i] = f0 * uv[i0, 0] + f1 * uv[i1, 0] + f2 * uv[i2, 0]
+                f[_TV + i] = f0 * uv[i0, 1] + f1 * uv[i1, 1] + f2 * uv[i2, 1]
+            if n > 0:   # one call site with plain int64 arguments: one compiled chunk kernel
                 _terrain_chunk(out, np.int64(r), cols, np.int64(n), f, k, texels, tex_dims, u)
-                n = 0
 
 
-def shade_terrain(out, tri_id, id_base, setup, indices, world, normal, uv, normal_map,
+def shade_terrain(out, fragments: MeshFragments, world, normal, uv, normal_map,
                   shading: TerrainShading, eye, mask=None, *, method="fast"):
-    """Shade the pixels of ``tri_id`` drawn by the terrain mesh into ``out`` (H, W, 4).
+    """Shade the terrain mesh's ``fragments`` into ``out`` (H, W, 4).
 
-    ``normal_map`` is a :class:`~softgl.texture.Texture2D` (bilinear,
-    repeat); ``setup`` comes from :func:`softgl.raster.triangle_setup`.
+    ``fragments`` (:class:`~softgl.raster.MeshFragments`) says which
+    pixels of a visibility buffer the mesh drew; ``world``, ``normal`` and
+    ``uv`` are its vertex stage's outputs per vertex; ``normal_map`` is a
+    :class:`~softgl.texture.Texture2D` (bilinear, repeat).
     ``mask`` (H, W) bool or uint8, if given, limits shading to its pixels.
     ``method="reference"`` shades one fragment at a time; ``"fast"`` (the
     default) runs the same arithmetic a chunk of a row at a time, in SIMD
     loops (the normal map must then filter linearly).
     """
-    m = _NO_MASK if mask is None else np.ascontiguousarray(mask).view(np.uint8)
+    m = NO_MASK if mask is None else np.ascontiguousarray(mask).view(np.uint8)
     u = uniform_array(shading, eye)
+    tri_id, id_base, setup, indices = fragments
     if method == "reference":
         _shade_terrain_reference(out, tri_id, int(id_base), setup, indices, world, normal, uv,
                                  normal_map.data, u, m, mask is not None)
@@ -393,5 +392,3 @@ def shade_terrain(out, tri_id, id_base, setup, indices, world, normal, uv, norma
     else:
         raise ValueError(f"terrain: method must be 'fast' or 'reference', got {method!r}")
 
-
-_NO_MASK = np.ones((1, 1), np.uint8)

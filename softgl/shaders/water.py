@@ -34,6 +34,7 @@ from ..optics import fresnel_reflectance, reflection3, refraction3
 from . import aurora
 from ..config import SPAN_CHUNK
 from ..raster import interpolate3, vertex_weights
+from ..raster.spans import NO_MASK, next_run, row_fragments
 from ..rows import row_stride
 from ..texture import base_level_linear, bilinear_blend, bilinear_footprint, texture
 from .grid import grid_triangles
@@ -326,11 +327,10 @@ def _shade_water_reference(out, tri_id, id_lo, setup, indices, world, waves, t, 
         sky_tables = aurora._tables_tuple(step_dh, step_w, rot, pa0, pb0, flags)
         sky_scratch = np.empty(5 + 6 * aurora.MARCH_CHUNK, np.float32)
         y = height - r - 0.5
-        for c in range(width):
-            k = tri_id[r, c] - id_lo
-            if k < 0 or k >= n_tri:
-                continue
-            p = interpolate3(world, vertex_weights(setup, indices, k, c + 0.5, y))
+        cols, tris, n = row_fragments(tri_id, r, id_lo, n_tri, NO_MASK, False)
+        for i in range(n):
+            c = cols[i]
+            p = interpolate3(world, vertex_weights(setup, indices, tris[i], c + 0.5, y))
             col = water_color(p, waves, t, F32(c + 0.5), F32(y), fw, fh, reflection, refraction,
                               height_map, u, sky_tables, sky_scratch)
             out[r, c, 0] = col[0]
@@ -495,23 +495,20 @@ def _shade_water(out, tri_id, id_lo, setup, indices, world, waves, t, refl, rw, 
         sky = np.empty(4 * _CHUNK, np.float32)
         sky_scratch = np.empty(5 * _CHUNK + 6 * aurora.MARCH_CHUNK, np.float32)
         cols = np.empty(_CHUNK, np.int64)
-        n = 0
-        for c in range(width):
-            kt = tri_id[r, c] - id_lo
-            if kt >= 0 and kt < n_tri:
-                p = interpolate3(world, vertex_weights(setup, indices, kt, c + 0.5, y))
-                f[_PX + n] = p[0]
-                f[_PY + n] = p[1]
-                f[_PZ + n] = p[2]
-                f[_FX + n] = F32(c + 0.5)
-                cols[n] = c
-                n += 1
-            # one call site with plain int64 arguments: one compiled chunk kernel
-            if n == _CHUNK or (n > 0 and c == width - 1):
+        tris = np.empty(_CHUNK, np.int64)
+        c = 0
+        while c < width:
+            n, c = next_run(tri_id, r, c, id_lo, n_tri, NO_MASK, False, cols, tris)
+            for i in range(n):
+                p = interpolate3(world, vertex_weights(setup, indices, tris[i], cols[i] + 0.5, y))
+                f[_PX + i] = p[0]
+                f[_PY + i] = p[1]
+                f[_PZ + i] = p[2]
+                f[_FX + i] = F32(cols[i] + 0.5)
+            if n > 0:   # one call site with plain int64 arguments: one compiled chunk kernel
                 _water_chunk(out, np.int64(r), cols, np.int64(n), f, k, dirs, sky, sky_scratch,
                              sky_tables, F32(y), sw, sh, waves, t, refl, refl_dims, refr,
                              refr_dims, hmap, hmap_dims, u)
-                n = 0
 
 
 def sky_inputs(sky_uniforms):
@@ -522,15 +519,30 @@ def sky_inputs(sky_uniforms):
     return aurora._frame_tables(aurora._check_uniforms(sky_uniforms))
 
 
-def shade_water(out, tri_id, id_base, setup, indices, world, t, reflection, refraction,
-                height_map, params: WaterParams, eye, terrain, *, view_proj, mirror_view_proj,
-                sky=None, method="fast"):
-    """Shade the pixels of ``tri_id`` drawn by the water mesh into ``out`` (H, W, 4).
+class WaterTextures(NamedTuple):
+    """What the water's fragment stage reads: its two targets and the terrain's heights.
 
     ``reflection`` and ``refraction`` are the mirrored and the refraction
     targets' colours as Texture2D (bilinear, clamp to edge; rgb
     premultiplied, alpha the terrain's coverage); ``height_map`` the
-    terrain heights (bilinear, clamp); ``view_proj`` and
+    terrain heights (bilinear, clamp).
+    """
+
+    reflection: object
+    refraction: object
+    height_map: object
+
+
+def shade_water(out, fragments, world, t, textures: WaterTextures, params: WaterParams, eye,
+                terrain, *, view_proj, mirror_view_proj, sky=None, method="fast"):
+    """Shade the water mesh's ``fragments`` into ``out`` (H, W, 4).
+
+    ``fragments`` (:class:`~softgl.raster.MeshFragments`) says which
+    pixels of a visibility buffer the mesh drew; ``world`` is its vertex
+    stage's world positions per vertex, ``t`` the time of the swell;
+    ``textures`` (:class:`WaterTextures`) the targets and the height map,
+    ``params`` the water's uniforms, ``terrain`` the terrain's geometry
+    (for the bed's heights); ``view_proj`` and
     ``mirror_view_proj`` the camera's and the mirrored camera's matrices;
     ``sky`` the :class:`~softgl.shaders.aurora.AuroraUniforms` of the sky
     the rays that miss the terrain see (``ro`` the camera's eye; None: no
@@ -543,6 +555,8 @@ def shade_water(out, tri_id, id_base, setup, indices, world, t, reflection, refr
     waves = wave_table(params)
     u = uniform_array(params, eye, terrain, view_proj, mirror_view_proj, sky is not None)
     tables = sky_inputs(sky)
+    tri_id, id_base, setup, indices = fragments
+    reflection, refraction, height_map = textures
     if method == "reference":
         _shade_water_reference(out, tri_id, int(id_base), setup, indices, world, waves, F32(t),
                                reflection.data, refraction.data, height_map.data, u, *tables)

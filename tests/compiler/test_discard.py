@@ -128,8 +128,10 @@ def test_a_discarding_draw_in_a_shared_depth_buffer():
     prog.draw(size, {"in_pos": quad(-1, 0)}, uniforms={"u_shade": 0.25, "u_z": 0.0, "u_cut": -1.0},
               target=target, vis=vis)
     depth_before = vis.depth.copy()
+    assert vis.next_id == 2
     prog.draw(size, {"in_pos": quad(-1, 1)}, uniforms={"u_shade": 0.5, "u_z": -0.5, "u_cut": 4.0},
-              target=target, vis=vis, id_base=2)
+              target=target, vis=vis)              # its ids follow: 2 and 3
+    assert vis.next_id == 4
     red = target[..., 0]
     np.testing.assert_array_equal(red[:, :4], 0.25)        # discarded: draw 1 shows
     np.testing.assert_array_equal(red[:, 4:], 0.5)         # nearer and kept

@@ -12,7 +12,8 @@ import pytest
 
 from softgl import compile_glsl
 from softgl.camera import Camera
-from softgl.raster import VisibilityBuffer
+from softgl.compiler import Unsupported
+from softgl.raster import MeshFragments, VisibilityBuffer, rasterize
 from softgl.reference.scene import GLColdPlace
 from softgl.scenes import ColdPlace
 from softgl.scenes.glsl_frame import GLSLRenderer
@@ -88,9 +89,9 @@ def test_draws_into_one_visibility_buffer_share_its_depth():
     target = np.zeros((4, 8, 4), np.float32)
     vis = VisibilityBuffer(*size)
     out = prog.draw(size, {"in_pos": left}, uniforms={"u_shade": 0.25}, target=target, vis=vis)
-    assert out is target
-    prog.draw(size, {"in_pos": full}, uniforms={"u_shade": 0.5}, target=target, vis=vis,
-              id_base=1)
+    assert out is target and vis.next_id == 1
+    prog.draw(size, {"in_pos": full}, uniforms={"u_shade": 0.5}, target=target, vis=vis)
+    assert vis.next_id == 2                 # the second draw's triangle got id 1
     # the full-screen triangle lies behind the left one (z 0.2 > 0.0): it wins
     # everywhere but there
     red, ids = target[..., 0], vis.tri_id
@@ -109,8 +110,6 @@ def test_draw_into_a_target_checks_its_arguments():
     with pytest.raises(ValueError, match=r"target must be an \(4, 8, 4\) float32 array"):
         prog.draw((8, 4), {"in_pos": pos}, uniforms={"u_shade": 1.0},
                   target=np.zeros((4, 8, 3), np.float32))
-    with pytest.raises(ValueError, match="id_base is the first triangle id in a shared vis"):
-        prog.draw((8, 4), {"in_pos": pos}, uniforms={"u_shade": 1.0}, id_base=3)
     with pytest.raises(ValueError, match="vis is 4x4, the draw 8x4"):
         prog.draw((8, 4), {"in_pos": pos}, uniforms={"u_shade": 1.0}, vis=VisibilityBuffer(4, 4))
 
@@ -157,7 +156,9 @@ def test_bench_scene_times_every_pass_three_ways(gl, capsys):
     frame = res["passes"]["frame"]
     assert len(frame) == 3 and all(ms > 0 for ms in frame.values())
     assert set(res["passes"]["snow"]) == set(frame)             # every renderer has each pass
-    assert "raster" in res["passes"] and len(res["passes"]["raster"]) == 1   # the hand ports'
+    # the coverage pass: the compiled frame and the hand ports run the same passes; llvmpipe
+    # rasterizes inside its draws
+    assert set(res["passes"]["raster"]) == {"compiled GLSL", "hand ports"}
     assert float(res["psnr_ports"]) >= 60.0 and float(res["psnr_gl"]) >= 40.0
     text = capsys.readouterr().out
     assert "compiled vs gl" in text and "against the hand ports" in text
@@ -170,3 +171,62 @@ def test_bench_scene_from_the_command_line_without_gl(capsys):
     lines = capsys.readouterr().out.splitlines()
     assert lines[0].startswith("ColdPlace 16x9")
     assert lines[1].split()[3:5] == ["compiled", "GLSL"] and "llvmpipe" not in lines[1]
+
+
+GRAD_VERT = """#version 330
+in vec3 in_pos;
+in vec3 in_col;
+uniform float u_gain;
+out vec3 v_col;
+void main() { v_col = in_col * u_gain; gl_Position = vec4(in_pos, 1.0 + 0.5 * in_pos.x); }
+"""
+GRAD_FRAG = """#version 330
+in vec3 v_col;
+uniform float u_bias;
+out vec4 color;
+void main() { color = vec4(v_col + u_bias, 1.0); }
+"""
+
+
+@pytest.mark.parametrize("backend", ["scalar", "soa"])
+def test_vertices_rasterize_shade_visible_is_draw(backend):
+    prog = compile_glsl(GRAD_FRAG, GRAD_VERT, filename="grad.frag", backend=backend)
+    rng = np.random.default_rng(3)
+    pos = rng.uniform(-1.2, 1.2, (30, 3)).astype(np.float32)
+    col = rng.uniform(0, 1, (30, 3)).astype(np.float32)
+    idx = rng.integers(0, 30, (10, 3)).astype(np.int32)
+    size, u = (24, 16), {"u_gain": 0.75, "u_bias": 0.125}
+    whole = prog.draw(size, {"in_pos": pos, "in_col": col}, idx, uniforms=u)
+    # a first mesh in the same buffer: the second one's ids follow, its pixels are its own
+    vis = VisibilityBuffer(*size)
+    far = np.concatenate([pos[idx[:3].ravel(), :2], np.full((9, 2), [0.9, 1.0])], 1)
+    rasterize(vis, far.astype(np.float32), np.arange(9, dtype=np.int32).reshape(3, 3))
+    first = vis.next_id
+    target = np.full((16, 24, 4), -1.0, np.float32)
+    verts = prog.vertices({"in_pos": pos, "in_col": col}, idx, uniforms=u)
+    rasterize(vis, verts.pos_clip, verts.indices, id_base=first)
+    frags = MeshFragments.of(vis, verts.pos_clip, verts.indices, first)
+    assert prog.shade_visible(frags, verts, target=target, uniforms=u) is target
+    mine = (vis.tri_id >= first)
+    assert mine.sum() > 40 and (~mine).sum() > 10
+    np.testing.assert_array_equal(target[mine], whole[mine])
+    np.testing.assert_array_equal(target[~mine], -1.0)      # other pixels left as they were
+    # alone in the buffer: the same pixels as draw()
+    vis2 = VisibilityBuffer(*size)
+    rasterize(vis2, verts.pos_clip, verts.indices)
+    out = np.zeros((16, 24, 4), np.float32)
+    prog.shade_visible(MeshFragments.of(vis2, verts.pos_clip, verts.indices), verts, target=out,
+                       uniforms=u)
+    np.testing.assert_array_equal(out, whole)
+
+
+def test_shade_visible_refuses_a_discarding_program():
+    frag = GRAD_FRAG.replace("color = ", "if (v_col.x > 0.5) discard;\n    color = ")
+    prog = compile_glsl(frag, GRAD_VERT, filename="cut.frag")
+    pos = np.float32([[-1, -1, 0], [1, -1, 0], [-1, 1, 0]])
+    verts = prog.vertices({"in_pos": pos, "in_col": pos}, uniforms={"u_gain": 1.0})
+    vis = VisibilityBuffer(8, 8)
+    rasterize(vis, verts.pos_clip, verts.indices)
+    with pytest.raises(Unsupported, match="use draw"):
+        prog.shade_visible(MeshFragments.of(vis, verts.pos_clip, verts.indices), verts,
+                           target=np.zeros((8, 8, 4), np.float32))

@@ -192,10 +192,11 @@ def test_the_command_line_reports_and_exits_1(tmp_path):
 
 
 class _Checking:
-    """A program whose render() and draw() run check() instead, keeping the reports."""
+    """A program whose render(), draw() and shade_visible() run check() too, keeping the reports."""
 
     def __init__(self, prog, reports):
         self._prog, self._reports = prog, reports
+        self._mesh = None
 
     def __getattr__(self, name):
         return getattr(self._prog, name)
@@ -210,6 +211,20 @@ class _Checking:
         self._reports.append(report)
         return kw.get("target")
 
+    def vertices(self, attributes, indices=None, *, uniforms=None, textures=None):
+        self._mesh = (attributes, indices, dict(uniforms or {}), dict(textures or {}))
+        return self._prog.vertices(attributes, indices, uniforms=uniforms, textures=textures)
+
+    def shade_visible(self, fragments, vertices, *, target, uniforms=None, textures=None):
+        # the whole mesh checked with both stages' uniforms and textures, then shaded as asked
+        attributes, indices, vu, vt = self._mesh
+        h, w = fragments.tri_id.shape
+        self._reports.append(self._prog.check((w, h), attributes, indices,
+                                              uniforms={**vu, **(uniforms or {})},
+                                              textures={**vt, **(textures or {})}))
+        return self._prog.shade_visible(fragments, vertices, target=target, uniforms=uniforms,
+                                        textures=textures)
+
 
 def test_the_papers_shaders_check_clean():
     """No false reports on the project's own GLSL: the whole frame from the originals,
@@ -220,7 +235,8 @@ def test_the_papers_shaders_check_clean():
     renderer = Renderer(ColdPlace(shaders="glsl", width=48, height=27, terrain_resolution=24,
                                   water_resolution=8))
     reports = []
-    renderer.progs = {k: _Checking(p, reports) for k, p in renderer.progs.items()}
+    stages = renderer.stages
+    stages.progs = {k: _Checking(p, reports) for k, p in stages.progs.items()}
     frame = renderer.render(2.0)
     names = sorted({r.filename for r in reports})
     assert names == ["aurora.frag", "snow.frag", "terrain.frag", "water.frag"]

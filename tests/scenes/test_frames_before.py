@@ -6,6 +6,11 @@ pipeline of f7eeee1 rendered them on this project's CI host.  The pass
 list must give the same bits (and the same timing keys) on that host; on
 another CPU or compiler the kernels may round differently, and the test
 says so and skips.
+
+One change of timing keys is expected: the compiled GLSL frame
+(``shaders="glsl"``) runs the very passes of the hand ports since its
+shaders moved behind the stages interface (softgl/scenes/stages.py), so it
+times the coverage pass ("raster") too.  Its bits are those of before.
 """
 
 import json
@@ -15,6 +20,7 @@ import pytest
 from tests.scenes import frames_before as fb
 
 RECORD = json.loads(fb.DIGESTS.read_text())
+KEYS_ADDED = {"glsl": ["raster"]}
 
 
 @pytest.fixture(scope="module")
@@ -27,7 +33,8 @@ def same_host():
 
 @pytest.mark.parametrize("case", sorted(fb.CASES))
 def test_softgl_frames_are_the_bits_of_before(same_host, case):
-    assert RECORD["softgl"][case] == [list(x) for x in fb.render_case(case, fb.CASES[case])]
+    want = [[bits, sorted(keys + KEYS_ADDED.get(case, []))] for bits, keys in RECORD["softgl"][case]]
+    assert want == [list(x) for x in fb.render_case(case, fb.CASES[case])]
 
 
 @pytest.mark.gl

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from softgl.camera import Camera
-from softgl.raster import VisibilityBuffer, rasterize, triangle_setup
+from softgl.raster import MeshFragments, VisibilityBuffer, rasterize
 from softgl.scenes import ColdPlace
 from softgl.scenes.maps import default_height_map, default_normal_map
 from softgl.scenes.pipeline import Renderer
@@ -68,15 +68,15 @@ def test_fully_lit_flat_terrain_matches_the_analytic_colour():
     assert (vis.tri_id >= 0).all()
     out = np.zeros((h, w, 4), np.float32)
     nm = Texture2D(default_normal_map(16), filter="linear", wrap="repeat")
-    terrain.shade_terrain(out, vis.tri_id, 0, triangle_setup(pos, idx, w, h), idx, world, normal,
-                          uv, nm, sh, cam.eye)
+    terrain.shade_terrain(out, MeshFragments.of(vis, pos, idx), world, normal, uv, nm, sh,
+                          cam.eye)
     expect = np.array(sh.albedo) * (np.array(sh.ambient) + np.array(sh.light_color))
     np.testing.assert_allclose(out[..., :3], np.broadcast_to(expect, (h, w, 3)), atol=2e-6)
     # A light at a position: dot(n, normalize(light - p)) = (ly - y) / |light - p|
     # on the flat ground, brightest right under the light.
     sh = sh._replace(light_position=(3.0, 2.25, -2.0))
-    terrain.shade_terrain(out, vis.tri_id, 0, triangle_setup(pos, idx, w, h), idx, world, normal,
-                          uv, nm, sh, cam.eye)
+    terrain.shade_terrain(out, MeshFragments.of(vis, pos, idx), world, normal, uv, nm, sh,
+                          cam.eye)
     inv = np.linalg.inv(cam.view_projection(w / h))
     for r, c in [(0, 0), (5, 20), (12, 16), (23, 31)]:
         ndc = np.array([(c + 0.5) / w * 2 - 1, (h - r - 0.5) / h * 2 - 1])
@@ -117,14 +117,13 @@ def test_fast_terrain_kernel_matches_the_one_fragment_at_a_time_kernel(masked):
                                                 cam.view_projection(w / h), params)
     vis = VisibilityBuffer(w, h)
     rasterize(vis, pos, idx)
-    setup = triangle_setup(pos, idx, w, h)
+    frags = MeshFragments.of(vis, pos, idx)
     nm = Texture2D(default_normal_map(37), filter="linear", wrap="repeat")
     mask = np.random.default_rng(5).random((h, w)) < 0.9 if masked else None
     outs = []
     for method in ("fast", "reference"):
         out = np.full((h, w, 4), -1.0, np.float32)
-        terrain.shade_terrain(out, vis.tri_id, 0, setup, idx, world, normal, uv, nm, sh, cam.eye,
-                              mask, method=method)
+        terrain.shade_terrain(out, frags, world, normal, uv, nm, sh, cam.eye, mask, method=method)
         outs.append(out)
     fast, ref = outs
     drawn = (ref[..., 3] == 1.0)
@@ -135,8 +134,9 @@ def test_fast_terrain_kernel_matches_the_one_fragment_at_a_time_kernel(masked):
 
 def test_terrain_method_is_checked():
     with pytest.raises(ValueError, match="method"):
-        terrain.shade_terrain(np.zeros((1, 1, 4), np.float32), np.full((1, 1), -1, np.int32), 0,
-                              np.zeros((0, 9)), np.zeros((0, 3), np.int32),
+        terrain.shade_terrain(np.zeros((1, 1, 4), np.float32),
+                              MeshFragments(np.full((1, 1), -1, np.int32), 0, np.zeros((0, 9)),
+                                            np.zeros((0, 3), np.int32)),
                               np.zeros((0, 3), np.float32), np.zeros((0, 3), np.float32),
                               np.zeros((0, 2), np.float32),
                               Texture2D(np.zeros((2, 2, 3), np.float32)), terrain.TerrainShading(),

@@ -5,7 +5,7 @@ import pytest
 
 from softgl import optics
 from softgl.camera import Camera
-from softgl.raster import VisibilityBuffer, rasterize, triangle_setup
+from softgl.raster import MeshFragments, VisibilityBuffer, rasterize
 from softgl.scenes import ColdPlace
 from softgl.scenes.maps import default_height_map
 from softgl.scenes.pipeline import Renderer
@@ -40,9 +40,9 @@ def _render_water(cam, w, h, t, params, reflection_img, height_img, terrain_para
     refl = Texture2D(_rgba(reflection_img), filter="linear", wrap="clamp_to_edge")
     refr = Texture2D(_rgba(refraction_img), filter="linear", wrap="clamp_to_edge")
     hmap = Texture2D(height_img[:, :, None], filter="linear", wrap="clamp_to_edge")
-    water.shade_water(out, vis.tri_id, 0, triangle_setup(pos, idx, w, h), idx, world, t, refl,
-                      refr, hmap, params, cam.eye, terrain_params, view_proj=vp,
-                      mirror_view_proj=mvp, sky=sky, method=method)
+    water.shade_water(out, MeshFragments.of(vis, pos, idx), world, t,
+                      water.WaterTextures(refl, refr, hmap), params, cam.eye, terrain_params,
+                      view_proj=vp, mirror_view_proj=mvp, sky=sky, method=method)
     return out, xz, idx, vp, mvp
 
 
@@ -147,8 +147,9 @@ def test_fast_water_kernel_needs_bilinear_textures():
     out = np.zeros((2, 2, 4), np.float32)
     tri_id = np.full((2, 2), -1, np.int32)
     with pytest.raises(ValueError, match="reflection texture: this kernel needs a linear"):
-        water.shade_water(out, tri_id, 0, np.zeros((0, 9)), np.zeros((0, 3), np.int32),
-                          np.zeros((0, 3), np.float32), 0.0, bad, good, good,
+        water.shade_water(out, MeshFragments(tri_id, 0, np.zeros((0, 9)),
+                                             np.zeros((0, 3), np.int32)),
+                          np.zeros((0, 3), np.float32), 0.0, water.WaterTextures(bad, good, good),
                           water.WaterParams(), (0.0, 1.0, 0.0), TerrainParams(),
                           view_proj=np.eye(4), mirror_view_proj=np.eye(4))
 
