@@ -155,22 +155,8 @@ class GLReference:
             self.ctx.viewport = (0, 0) + tuple(size)
             fbo.clear(*clear, depth=1.0)
             self.ctx.disable(self.ctx.BLEND)
-            if depth_test:
-                self.ctx.enable(self.ctx.DEPTH_TEST)
-                self.ctx.depth_func = "<"
-            else:
-                self.ctx.disable(self.ctx.DEPTH_TEST)
-            if cull_back:
-                self.ctx.enable(self.ctx.CULL_FACE)
-                self.ctx.front_face = "ccw"
-                self.ctx.cull_face = "back"
-            else:
-                self.ctx.disable(self.ctx.CULL_FACE)
-            self._set_uniforms(prog, uniforms)
-            self._bind_textures(prog, textures)
-            vao = self._vertex_array(prog, attributes, indices, buffers)
-            vao.render(mode=self.ctx.TRIANGLES)
-            self.ctx.finish()
+            self._draw_mesh(prog, attributes, indices, uniforms, textures,
+                            "<" if depth_test else None, cull_back, buffers)
             image = self._read(color, size)
             if return_depth:
                 w, h = size
@@ -185,6 +171,27 @@ class GLReference:
             if depth_att is not None:
                 depth_att.release()
             prog.release()
+
+    def _draw_mesh(self, prog, attributes, indices, uniforms, textures, depth_func, cull_back,
+                   buffers):
+        """The depth test (``depth_func``, None: off) and back-face culling set, the uniforms
+        and textures bound, the mesh drawn and finished (``buffers`` gets its GL buffers)."""
+        if depth_func is not None:
+            self.ctx.enable(self.ctx.DEPTH_TEST)
+            self.ctx.depth_func = depth_func
+        else:
+            self.ctx.disable(self.ctx.DEPTH_TEST)
+        if cull_back:
+            self.ctx.enable(self.ctx.CULL_FACE)
+            self.ctx.front_face = "ccw"
+            self.ctx.cull_face = "back"
+        else:
+            self.ctx.disable(self.ctx.CULL_FACE)
+        self._set_uniforms(prog, uniforms)
+        self._bind_textures(prog, textures)
+        vao = self._vertex_array(prog, attributes, indices, buffers)
+        vao.render(mode=self.ctx.TRIANGLES)
+        self.ctx.finish()
 
     # ------------------------------------------- more state (added methods)
     def _vertex_array(self, prog, attributes, indices, buffers):
@@ -293,22 +300,8 @@ class GLReference:
                 self.ctx.blend_equation = moderngl.FUNC_ADD
                 self.ctx.blend_func = {"alpha": (moderngl.SRC_ALPHA, moderngl.ONE_MINUS_SRC_ALPHA),
                                        "additive": (moderngl.ONE, moderngl.ONE)}[blend]
-            if depth_test:
-                self.ctx.enable(self.ctx.DEPTH_TEST)
-                self.ctx.depth_func = depth_func
-            else:
-                self.ctx.disable(self.ctx.DEPTH_TEST)
-            if cull_back:
-                self.ctx.enable(self.ctx.CULL_FACE)
-                self.ctx.front_face = "ccw"
-                self.ctx.cull_face = "back"
-            else:
-                self.ctx.disable(self.ctx.CULL_FACE)
-            self._set_uniforms(prog, uniforms)
-            self._bind_textures(prog, textures)
-            vao = self._vertex_array(prog, attributes, indices, buffers)
-            vao.render(mode=self.ctx.TRIANGLES)
-            self.ctx.finish()
+            self._draw_mesh(prog, attributes, indices, uniforms, textures,
+                            depth_func if depth_test else None, cull_back, buffers)
             return self._read(color, size)
         finally:
             self.ctx.disable(self.ctx.BLEND)
