@@ -30,3 +30,13 @@ def test_bench_animate_runs_and_prints_every_format():
     rows = [line.split() for line in out.splitlines() if line.strip().startswith("48x28")]
     assert [r[1] for r in rows] == ["render", "png", "gif", "mp4"], out
     assert all(float(r[2]) > 0 for r in rows), out
+
+
+def test_bench_discard_runs_and_hidden_leaves_leave_the_wall():
+    out = subprocess.run([sys.executable, str(ROOT / "benchmarks" / "bench_discard.py"),
+                          "--size", "160x96", "--repeat", "1", "--leaves", "6", "--no-gl"],
+                         capture_output=True, text=True, check=True, cwd=ROOT).stdout
+    rows = [line.split() for line in out.splitlines()
+            if line.startswith(("hidden", "in front")) and "image" not in line]
+    assert len(rows) == 2 and all(float(r[-1]) > 0 for r in rows), out
+    assert "hidden leaves leave the wall's image: yes" in out, out

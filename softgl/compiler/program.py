@@ -468,7 +468,19 @@ def _forward_driver(gen: CodeGen) -> str:
     part, part + nparts, ... of the setup's bins (softgl.raster), whose
     coverage and depth are the rasterizer's: a program that discards
     nothing gives the visibility-buffer path's image bit for bit.
+
+    Early depth test per tile as the rasterizer's (``tile.raster_tiles``):
+    a piece whose nearest depth in a tile is not nearer than the farthest
+    depth the tile held when the tile began is skipped, since every one of
+    its fragments would fail the depth test (depths only fall during a
+    ``less`` draw).  The bound falls to a piece's farthest depth when the
+    piece covers the whole tile and none of its fragments that passed the
+    depth test was discarded: every pixel then holds that piece's depth or
+    (where the test failed) a nearer one.  Not with ``gl_FragDepth`` (the
+    depth is known only after shading).
     """
+    late = gen.frag_depth is not None
+    early_z = not late
     lines = ["from softgl.raster import tile as RT", "",
              "@kernel",
              "def forward_mesh(part, nparts, tile_start, tile_items, edges, bbox, zplane, ids, "
@@ -476,40 +488,55 @@ def _forward_driver(gen: CodeGen) -> str:
              "indices, CW, CZ, FRONT, VARY, VCOL, U, UI, T, S, SI, out, budget):",
              f"    SI[{BUDGET_SLOT}] = budget",
              "    ntiles = tile_start.shape[0] - 1",
+             f"    early = {early_z} and depth_func == RT.DEPTH_LESS",
+             "    zfar_bits = np.zeros(1, np.int32)",
+             "    zfar_f32 = zfar_bits.view(np.float32)",
+             "    depth_bits = depth.reshape(-1).view(np.int32)",
              "    for k in range(part, ntiles, nparts):",
              "        rect = RT.tile_rect(k, ntx, tile, width, height)",
              "        c_lo = rect[0]",
+             "        zfar = 1.0",
+             "        if early:",
+             "            zfar_bits[0] = RT.tile_max_depth_bits(depth_bits, rect[0], rect[1], rect[2], "
+             "rect[3], width, height)",
+             "            zfar = np.float64(zfar_f32[0])",
              "        for j in range(tile_start[k], tile_start[k + 1]):",
              "            p = tile_items[j]",
-             "            drawn, x0, x1, y0, y1, zhi = RT.piece_in_tile(bbox, zplane, p, rect, False, "
-             "1.0, False)",
+             "            drawn, x0, x1, y0, y1, zhi = RT.piece_in_tile(bbox, zplane, p, rect, early, "
+             "zfar, False)",
              "            if not drawn:",
              "                continue",
              "            mask = RT.classify_rect(edges, p, x0, x1, y0, y1)",
              "            if mask < 0:",
              "                continue",
-             "            t = ids[p]",
-             "            zc = zplane[p, 0]",
-             "            zx = zplane[p, 1]",
-             "            zy = zplane[p, 2]",
-             "            zx32 = np.float32(zx)",
-             "            walk = RT.row_walk(edges, p, mask, y0)",
-             "            for py in range(y0, y1 + 1):",
-             "                lo, hi, walk = RT.walk_row(walk, x0, x1)",
-             "                r = height - 1 - py",
-             "                zb = RT.row_depth_base(zc, zx, zy, py, c_lo)",
-             "                yy = np.float64(height - r) - 0.5",
-             "                for c in range(lo, hi + 1):"]
-    late = gen.frag_depth is not None
+             "            passed = 0",
+             "            written = 0"]
+    lines += ["            t = ids[p]",
+              "            zc = zplane[p, 0]",
+              "            zx = zplane[p, 1]",
+              "            zy = zplane[p, 2]",
+              "            zx32 = np.float32(zx)",
+              "            walk = RT.row_walk(edges, p, mask, y0)",
+              "            for py in range(y0, y1 + 1):",
+              "                lo, hi, walk = RT.walk_row(walk, x0, x1)",
+              "                r = height - 1 - py",
+              "                zb = RT.row_depth_base(zc, zx, zy, py, c_lo)",
+              "                yy = np.float64(height - r) - 0.5",
+              "                for c in range(lo, hi + 1):"]
     if not late:
         lines += ["                    z = RT.piece_depth(zb, zx32, c - c_lo)",
                   "                    if not RT.depth_passes(z, depth[r, c], depth_func):",
-                  "                        continue"]
+                  "                        continue",
+                  "                    passed += 1"]
     lines.append("                    xx = np.float64(c) + 0.5")
     lines += _mesh_pixel(gen, "                    ",
                          on_write=("if depth_write:", "    depth[r, c] = z",
-                                   "tri_id[r, c] = id_base + t"), late_depth=late)
-    lines.append("    return 0")
+                                   "tri_id[r, c] = id_base + t", "written += 1"),
+                         late_depth=late)
+    lines += ["            if early and depth_write and passed == written and "
+              "RT.covers_tile(mask, x0, x1, y0, y1, rect):",
+              "                zfar = min(zfar, zhi)",
+              "    return 0"]
     return "\n".join(lines) + "\n\n"
 
 

@@ -80,6 +80,34 @@ def test_discard_on_a_mesh_matches_llvmpipe(gl, backend, depth_test):
     assert np.abs(ours - ref).max() <= 1e-6
 
 
+HALF_HOLES = FRAG.replace("if (dot(g, g)", "if (v_uv.x < u_split && dot(g, g)").replace(
+    "uniform float u_holes;", "uniform float u_holes;\nuniform float u_split;")
+
+
+@pytest.mark.gl
+@pytest.mark.parametrize("split", [0.5, 1.1])
+def test_early_z_behind_a_sheet_with_holes_matches_llvmpipe(gl, split):
+    # Sheets larger than the screen, nearest first, so that their triangles cover whole
+    # 64x64 tiles: where the near sheet has no holes (its right half with split 0.5) the
+    # tiles it covers skip the sheets behind it; where it has holes, they must not.
+    prog = compile_glsl(HALF_HOLES, VERT)
+    pos, uv, idx = sheets()
+    pos = pos * np.float32([2.2, 2.2, 1.0])
+    m = mvp()
+    size = (200, 150)
+    attrs = {"a_pos": pos, "a_uv": uv}
+    u = {"u_mvp": m.T.reshape(-1), "u_holes": 6.0, "u_split": split}
+    ours = prog.draw(size, attrs, idx, uniforms=u)
+    ref = gl.render_mesh(VERT, HALF_HOLES, size, attrs, idx,
+                         uniforms={**u, "u_mvp": np.ascontiguousarray(m.T)})
+    assert (ref[..., 3] > 0).mean() > 0.8
+    behind = np.round(ref[..., 2] / 0.3)
+    assert (behind[:, :60] > 0).sum() > 200                  # the holes on the left show layers behind
+    right = (behind[:, 140:] > 0).mean()                     # holes on the right only with split 1.1
+    assert right < 0.01 if split < 1.0 else right > 0.1
+    assert np.abs(ours - ref).max() <= 1e-6
+
+
 @pytest.mark.parametrize("backend", ["scalar", "soa"])
 def test_the_forward_path_equals_the_visibility_buffer_where_nothing_is_discarded(backend):
     # the mesh test's program (smooth, flat and noperspective varyings, gl_FrontFacing,
