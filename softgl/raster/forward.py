@@ -31,6 +31,10 @@ float target, no clamping, as for an RGBA32F attachment):
   ``dst = src * a + dst * (1 - a)`` (alpha too);
 * ``"additive"``: ``glBlendFunc(GL_ONE, GL_ONE)``, ``dst = src + dst``.
 
+Scissor: ``scissor=(x, y, width, height)`` in window pixels (y up) is
+GL's scissor test; fragments outside the box are neither shaded nor
+written, and tiles wholly outside it are skipped.
+
 Depth: as GL, a fragment is shaded only when it passes the depth test
 (early depth test: fragment functions cannot write depth or discard);
 depth is written only with the test enabled and ``depth_write``.  A target
@@ -90,9 +94,9 @@ from .._jit import kernel, shader_kernel, user_call_kernel
 from .interp import barycentrics, triangle_setup
 from .tile import (
     DEPTH_ALWAYS, DEPTH_LEQUAL, classify_rect, covers_tile, depth_passes, piece_depth,
-    piece_in_tile, row_depth_base, row_walk, tile_max_depth_bits, tile_rect, walk_row,
+    piece_in_tile, row_depth_base, row_walk, scissored, tile_max_depth_bits, tile_rect, walk_row,
 )
-from .visibility import _check_geometry, _depth_func, _prepare
+from .visibility import _check_geometry, _depth_func, _prepare, scissor_box
 
 BLEND_NONE = 0
 BLEND_ALPHA = 1
@@ -179,7 +183,7 @@ def _call_fullscreen(fragment, x, y, uniforms):
 @shader_kernel(exact=True)
 def _draw_tiles(part, nparts, tile_start, tile_items, edges, bbox, zplane, ids, width, height,
                 tile, ntx, setup, indices, varyings, fragment, uniforms, depth_test, depth_func,
-                depth_write, blend, color, depth, failed):
+                depth_write, blend, color, depth, failed, clip):
     # Thread ``part`` of ``nparts`` draws tiles part, part + nparts, ...: tiles
     # dealt round-robin, as tile.tile_order does for prange.  When the
     # fragment raises, row ``part`` of ``failed`` gets (1, tile, x, y, v...)
@@ -198,6 +202,9 @@ def _draw_tiles(part, nparts, tile_start, tile_items, edges, bbox, zplane, ids, 
         v = np.empty(nv, np.float32)
         rect = tile_rect(k, ntx, tile, width, height)
         c_lo, c_hi, py_lo, py_hi = rect
+        box = scissored(rect, clip)
+        if box[0] > box[1] or box[2] > box[3]:
+            continue
         # Early-z as in tile.raster_tiles: skip pieces that fail everywhere.
         zfar = 1.0
         if early_z:
@@ -205,7 +212,7 @@ def _draw_tiles(part, nparts, tile_start, tile_items, edges, bbox, zplane, ids, 
             zfar = np.float64(zfar_f32[0])
         for j in range(tile_start[k], tile_start[k + 1]):
             p = tile_items[j]
-            drawn, x0, x1, y0, y1, zhi = piece_in_tile(bbox, zplane, p, rect, early_z, zfar, leq)
+            drawn, x0, x1, y0, y1, zhi = piece_in_tile(bbox, zplane, p, box, early_z, zfar, leq)
             if not drawn:
                 continue
             mask = classify_rect(edges, p, x0, x1, y0, y1)
@@ -405,13 +412,15 @@ def _check_returns_rgba(fragment, argtypes, what):
 
 
 def draw(framebuffer, pos_clip, varyings, indices, fragment, uniforms=(), *, blend=None,
-         depth_test=True, depth_func="less", depth_write=True, cull_back=False):
+         depth_test=True, depth_func="less", depth_write=True, cull_back=False, scissor=None):
     """Draw an indexed triangle mesh with a fragment function (forward shading).
 
     ``framebuffer``: a :class:`softgl.framebuffer.Framebuffer` (or anything
     with ``.color`` (H, W, 4) float32 and ``.depth`` (H, W) float32 or None).
     ``varyings``: (N, V) float32 or None.  See the module docstring for
-    ``fragment``, ``blend`` and the depth rules.
+    ``fragment``, ``blend`` and the depth rules.  ``scissor``: GL's scissor
+    test, ``(x, y, width, height)`` in window pixels (y up): fragments
+    outside it are neither shaded nor written.
     """
 
     color = _color_target(framebuffer)
@@ -438,6 +447,7 @@ def draw(framebuffer, pos_clip, varyings, indices, fragment, uniforms=(), *, ble
         raise ValueError(f"depth attachment must be a writeable C-contiguous ({height}, {width}) "
                          "float32 array or None")
     mode = _blend_mode(blend)
+    clip = scissor_box(scissor, width, height)
     _check_returns_rgba(fragment, (numba.float32[::1], numba.float32, numba.float32,
                                    numba.typeof(uniforms)), "fragment(v, x, y, uniforms)")
     pieces = _prepare(pos_clip, indices, width, height, cull_back)   # work arrays of this call only
@@ -449,7 +459,7 @@ def draw(framebuffer, pos_clip, varyings, indices, fragment, uniforms=(), *, ble
         _run_parts(_draw_tiles, pieces.tile_start, pieces.tile_items, pieces.edges, pieces.bbox,
                    pieces.zplane, pieces.ids, width, height, config.TILE_SIZE, pieces.ntx, setup,
                    indices, varyings, fragment, uniforms, use_depth, func, bool(depth_write), mode,
-                   color, depth, failed)
+                   color, depth, failed, clip)
     _raise_fragment_error(failed, fragment, uniforms, "draw", True)
 
 

@@ -182,7 +182,8 @@ def walk_row(walk, x0, x1):
 def piece_in_tile(bbox, zplane, p, tile_rect, early_z, zfar, leq):
     """Piece p's bounding box clipped to the tile, and whether the tile loop draws it.
 
-    ``tile_rect`` is :func:`tile_rect`'s.  With ``early_z`` a piece whose
+    ``tile_rect`` is :func:`tile_rect`'s (or its part inside the scissor
+    box, :func:`scissored`).  With ``early_z`` a piece whose
     nearest depth in the rectangle is not nearer than the tile's ``zfar``
     is not drawn (every fragment would fail).  Returns
     ``(draw, x0, x1, y0, y1, zhi)``, ``zhi`` the bound on its farthest depth.
@@ -200,6 +201,19 @@ def piece_in_tile(bbox, zplane, p, tile_rect, early_z, zfar, leq):
         if zlo > zfar or (zlo == zfar and not leq):
             return False, x0, x1, y0, y1, zhi
     return True, x0, x1, y0, y1, zhi
+
+
+@exact_kernel(inline="always")
+def scissored(rect, clip):
+    """The part of a tile's rectangle inside the scissor box ``clip``, both as
+    (col_lo, col_hi, py_lo, py_hi), inclusive, py in GL window rows (empty when lo > hi).
+
+    Without a scissor test ``clip`` is the whole viewport.  The tile loops
+    clip each piece to this part, while depth ramps stay anchored at the
+    tile's first column and the early-z bound stays the whole tile's.
+    """
+    return (max(rect[0], clip[0]), min(rect[1], clip[1]), max(rect[2], clip[2]),
+            min(rect[3], clip[3]))
 
 
 @exact_kernel(inline="always")
@@ -369,12 +383,12 @@ def depth_bounds(zplane, p, x0, x1, y0, y1):
 
 @exact_kernel(parallel=True)
 def raster_tiles(tile_start, tile_items, edges, bbox, zplane, ids, width, height, tile, ntx,
-                 depth_func, depth_write, id_base, tri_id, depth, order):
+                 depth_func, depth_write, id_base, tri_id, depth, order, clip):
     """Depth-tested coverage of all binned pieces into ``tri_id`` / ``depth``.
 
     ``tri_id`` and ``depth`` are the flat (H * W,) views of the buffers;
     ``order`` is the order in which the parallel loop visits the tiles
-    (:func:`tile_order`).
+    (:func:`tile_order`); ``clip`` the scissor box (:func:`scissored`).
 
     Each tile keeps ``zfar``, a bound on the largest depth it holds (from a
     scan at the start, lowered whenever a piece covers the whole tile).  A
@@ -394,13 +408,16 @@ def raster_tiles(tile_start, tile_items, edges, bbox, zplane, ids, width, height
         k = order[kk]
         rect = tile_rect(k, ntx, tile, width, height)
         c_lo, c_hi, py_lo, py_hi = rect
+        box = scissored(rect, clip)
+        if box[0] > box[1] or box[2] > box[3]:
+            continue
         zfar = 1.0
         if not always:
             zfar_bits[k] = tile_max_depth_bits(bits, c_lo, c_hi, py_lo, py_hi, width, height)
             zfar = np.float64(zfar_f32[k])
         for j in range(tile_start[k], tile_start[k + 1]):
             p = tile_items[j]
-            drawn, x0, x1, y0, y1, zhi = piece_in_tile(bbox, zplane, p, rect, not always, zfar, leq)
+            drawn, x0, x1, y0, y1, zhi = piece_in_tile(bbox, zplane, p, box, not always, zfar, leq)
             if not drawn:
                 continue
             mask = raster_piece(edges, zplane, p, x0, x1, y0, y1, c_lo, np.int32(id_base + ids[p]),

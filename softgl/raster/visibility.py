@@ -189,8 +189,40 @@ def _depth_func(depth_func):
         raise ValueError(f"depth_func must be one of {sorted(DEPTH_FUNCS)}, got {depth_func!r}") from None
 
 
+def scissor_box(scissor, width, height):
+    """GL's scissor rectangle ``(x, y, width, height)`` (window pixels, y up) as the tile
+    loops' clip box ``(col_lo, col_hi, py_lo, py_hi)``, inclusive; None: the whole viewport.
+
+    As ``glScissor``: ``x`` and ``y`` may lie anywhere, the width and height
+    must not be negative (GL_INVALID_VALUE); the box may be empty.
+    """
+    if scissor is None:
+        return (0, int(width) - 1, 0, int(height) - 1)
+    try:
+        vals = tuple(scissor)
+    except TypeError:
+        vals = ()
+    def whole(v):
+        if isinstance(v, (bool, np.bool_)) or not isinstance(v, (int, np.integer, float,
+                                                                  np.floating)):
+            return False
+        return isinstance(v, (int, np.integer)) or (np.isfinite(v) and float(v) == int(v))
+
+    ok = len(vals) == 4 and all(whole(v) for v in vals)
+    if not ok:
+        raise ValueError(f"scissor must be None or (x, y, width, height), four whole numbers, "
+                         f"got {scissor!r}")
+    x, y, w, h = (int(v) for v in vals)
+    if w < 0 or h < 0:
+        raise ValueError(f"scissor width and height must be >= 0, got {w} x {h}")
+    big = 1 << 31
+    if not all(-big <= v < big for v in (x, y, x + w, y + h)):
+        raise ValueError(f"scissor {scissor!r} does not fit 32-bit window coordinates")
+    return (x, x + w - 1, y, y + h - 1)
+
+
 def rasterize(vis: VisibilityBuffer, pos_clip, indices, *, cull_back=False, depth_func="less",
-              depth_write=True, id_base=0) -> RasterStats:
+              depth_write=True, id_base=0, scissor=None) -> RasterStats:
     """Rasterize triangles into a visibility buffer.
 
     ``pos_clip`` (N, 4) float32 clip-space positions (the vertex stage's
@@ -198,7 +230,9 @@ def rasterize(vis: VisibilityBuffer, pos_clip, indices, *, cull_back=False, dept
     depth test against ``vis.depth`` gets ``vis.tri_id = id_base + t``,
     ``t`` the index of the triangle in ``indices`` (also for pieces of a
     clipped triangle), and, with ``depth_write``, its window depth.
-    Triangles with a NaN or infinite coordinate are dropped.
+    Triangles with a NaN or infinite coordinate are dropped.  ``scissor``:
+    GL's scissor test, ``(x, y, width, height)`` in window pixels (y up);
+    only pixels inside it are touched.
     """
     if not isinstance(vis, VisibilityBuffer):
         raise ValueError(f"vis must be a VisibilityBuffer, got {type(vis).__name__}")
@@ -210,6 +244,7 @@ def rasterize(vis: VisibilityBuffer, pos_clip, indices, *, cull_back=False, dept
     pos_clip, indices = _check_geometry(pos_clip, indices)
     func = _depth_func(depth_func)
     id_base = _check_id_base(id_base, indices.shape[0])
+    clip = scissor_box(scissor, vis.width, vis.height)
     lock = getattr(vis, "_lock", None)
     with lock if lock is not None else _PARALLEL_LOCK:
         # The lock covers the work arrays (views into vis._work, valid until
@@ -221,6 +256,6 @@ def rasterize(vis: VisibilityBuffer, pos_clip, indices, *, cull_back=False, dept
                              pieces.zplane, pieces.ids, vis.width, vis.height, config.TILE_SIZE,
                              pieces.ntx, func, bool(depth_write), id_base, vis.tri_id.reshape(-1),
                              vis.depth.reshape(-1),
-                             tile_order(pieces.ntx * pieces.nty, numba.get_num_threads()))
+                             tile_order(pieces.ntx * pieces.nty, numba.get_num_threads()), clip)
         vis.reserve(id_base, indices.shape[0])
         return RasterStats(indices.shape[0], pieces.count, int(pieces.tile_items.shape[0]))

@@ -51,6 +51,10 @@ def open_reference() -> "GLReference":
 class GLReference:
     """Renders fragment shaders and meshes on llvmpipe, returning float32 images."""
 
+    #: GL's scissor box (x, y, width, height) for the mesh draws, or None (no scissor test);
+    #: state of the context, as in GL: set it, draw, set it back.
+    scissor = None
+
     def __init__(self, ctx):
         self.ctx = ctx
 
@@ -174,8 +178,9 @@ class GLReference:
 
     def _draw_mesh(self, prog, attributes, indices, uniforms, textures, depth_func, cull_back,
                    buffers):
-        """The depth test (``depth_func``, None: off) and back-face culling set, the uniforms
-        and textures bound, the mesh drawn and finished (``buffers`` gets its GL buffers)."""
+        """The depth test (``depth_func``, None: off), back-face culling and the scissor
+        test (:attr:`scissor`) set, the uniforms and textures bound, the mesh drawn and
+        finished (``buffers`` gets its GL buffers)."""
         if depth_func is not None:
             self.ctx.enable(self.ctx.DEPTH_TEST)
             self.ctx.depth_func = depth_func
@@ -190,8 +195,12 @@ class GLReference:
         self._set_uniforms(prog, uniforms)
         self._bind_textures(prog, textures)
         vao = self._vertex_array(prog, attributes, indices, buffers)
-        vao.render(mode=self.ctx.TRIANGLES)
-        self.ctx.finish()
+        self.ctx.scissor = self.scissor      # after the clear, which GL scissors too
+        try:
+            vao.render(mode=self.ctx.TRIANGLES)
+            self.ctx.finish()
+        finally:
+            self.ctx.scissor = None
 
     # ------------------------------------------- more state (added methods)
     def _vertex_array(self, prog, attributes, indices, buffers):

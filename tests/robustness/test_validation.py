@@ -168,6 +168,18 @@ def test_bad_id_base(value, match):
     t.untouched()
 
 
+@pytest.mark.parametrize("box", [
+    (1, 2, 3), (0, 0, 4, 4, 4), (0, 0, -1, 4), (0, 0, 4, -1), (0.5, 0, 4, 4), (0, 0, 4, 4.25),
+    (True, 0, 4, 4), (float("nan"), 0, 4, 4), (0, float("inf"), 4, 4), ("0", 0, 4, 4), "box", 5,
+    (0, 0, 2**31, 4), (-2**31 - 1, 0, 4, 4), (2**70, 0, 4, 4), [None] * 4,
+])
+def test_bad_scissor(box):
+    t = Targets()
+    rejected(lambda: rasterize(t.vis, POS, IDX, scissor=box), "scissor")
+    rejected(lambda: draw(t.fb, POS, None, IDX, first_varying, scissor=box), "scissor")
+    t.untouched()
+
+
 def test_bad_visibility_buffer():
     rejected(lambda: rasterize(np.full((H, W), -1, np.int32), POS, IDX), "VisibilityBuffer")
     vis = VisibilityBuffer(W, H)
