@@ -13,7 +13,9 @@ switches, they run when something needs them), ``reads`` and ``writes``
 leaves for later ones) and ``run(state)``.  ``runs(scene)`` says whether
 it runs at all for a scene (and so gets a timing); a pass that runs with
 its switch off still leaves its buffers as later passes expect them (the
-water's targets cleared, for instance).
+water's targets cleared, for instance).  A pass reaches the shaders only
+through the renderer's ``stages`` (:mod:`softgl.scenes.stages`: the hand
+ports, or the compiled GLSL originals).
 
 The passes, in frame order:
 
@@ -81,7 +83,8 @@ class FrameState:
         self.triangles = None                   # terrain triangles per view (raster)
         self.n_terrain = 0                      # terrain ids in the main buffer: [0, n_terrain)
         self.static = None                      # the still camera's kept layers, or None
-        self.terrain_clip = None                # (clip positions, triangles, view) of the main view
+        self.terrain_clip = None                # (clip positions, triangles, view, vertex
+        #                                         outputs) of the main view
         self.water_clip = self.water_verts = None     # the water's clip positions, vertex outputs
         self.water_mask = None                  # where the water can read its targets
         self.frame = None                       # the frame so far (snow on)
