@@ -177,9 +177,14 @@ def _switches() -> bytes:
 @functools.lru_cache(maxsize=None)
 def package_key() -> str:
     """A hex digest of all of softgl's sources and the compile switches (``softgl info`` shows it)."""
+    return _digest((p.relative_to(_PACKAGE).as_posix(), p) for p in sorted(_PACKAGE.rglob("*.py")))
+
+
+def _digest(named_files) -> str:
+    """A hex digest of the switches and of each (name, path): the name, then the file's bytes."""
     h = hashlib.sha256(_switches())
-    for path in sorted(_PACKAGE.rglob("*.py")):
-        h.update(path.relative_to(_PACKAGE).as_posix().encode() + b"\0")
+    for name, path in named_files:
+        h.update(name.encode() + b"\0")
         try:
             h.update(path.read_bytes())
         except OSError:  # pragma: no cover - unreadable source: key on its name only
@@ -258,15 +263,7 @@ def module_files(path) -> list[pathlib.Path]:
 @functools.lru_cache(maxsize=None)
 def module_key(path) -> str:
     """A hex digest of the file ``path``, every softgl module it imports (transitively), and the switches."""
-    h = hashlib.sha256(_switches())
-    for dep in module_files(path):
-        h.update(dep.as_posix().encode() + b"\0")
-        try:
-            h.update(dep.read_bytes())
-        except OSError:  # pragma: no cover - unreadable source: key on its name only
-            pass
-        h.update(b"\0")
-    return h.hexdigest()[:32]
+    return _digest((dep.as_posix(), dep) for dep in module_files(path))
 
 
 def keyed(dispatcher):
