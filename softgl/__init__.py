@@ -40,6 +40,8 @@ _EXPORTS = {
     "barycentrics": "softgl.raster",
     "draw": "softgl.raster",
     "shade_fullscreen": "softgl.raster",
+    "RenderState": "softgl.raster",
+    "StencilFace": "softgl.raster",
     "animate": "softgl.animate",
     "show": "softgl.notebook",
     "compile_glsl": "softgl.compiler",

@@ -9,6 +9,9 @@ RGBA32F colour texture and a depth texture, three.js's
   transform, so array pixel (r, c) is ``gl_FragCoord.xy = (c + 0.5,
   H - r - 0.5)``.  Values are not clamped (a float target).
 * ``depth`` is (H, W) float32 window depth in [0, 1], cleared to 1.0.
+* ``stencil`` (with ``stencil=True``) is (H, W) uint8, GL's 8-bit stencil
+  buffer, cleared to 0; :class:`softgl.raster.RenderState`'s ``stencil``
+  tests and writes it.
 * :meth:`read` returns a float copy, :meth:`read_u8` 8-bit RGBA, top row
   first, clamped to [0, 1] and rounded to nearest; the colour space is the
   data's own (linear values written as they are) unless ``srgb=True``
@@ -39,12 +42,13 @@ from .buffers import check_size
 class Framebuffer:
     """Colour (H, W, 4) float32 and optional depth (H, W) float32 attachments."""
 
-    def __init__(self, width: int, height: int, depth: bool = True):
+    def __init__(self, width: int, height: int, depth: bool = True, stencil: bool = False):
         w, h = check_size(width, height, what="Framebuffer size")
         self.width = w
         self.height = h
         self.color = np.zeros((h, w, 4), np.float32)
         self.depth = np.ones((h, w), np.float32) if depth else None
+        self.stencil = np.zeros((h, w), np.uint8) if stencil else None
         self._lock = threading.RLock()
 
     @property
@@ -56,15 +60,22 @@ class Framebuffer:
         """(width, height) as GLSL's ``resolution`` uniform usually holds it."""
         return (float(self.width), float(self.height))
 
-    def clear(self, color=(0.0, 0.0, 0.0, 0.0), depth: float | None = 1.0):
-        """glClear: fill colour with ``color`` (RGBA) and depth with ``depth`` (None keeps it)."""
+    def clear(self, color=(0.0, 0.0, 0.0, 0.0), depth: float | None = 1.0,
+              stencil: int | None = 0):
+        """glClear: fill colour with ``color`` (RGBA), depth with ``depth`` and the stencil
+        buffer with ``stencil`` (its low 8 bits, as GL masks glClearStencil); None keeps one."""
         c = np.asarray(color, dtype=np.float32).reshape(-1)
         if c.shape != (4,):
             raise ValueError(f"clear color must be 4 numbers (RGBA), got {color!r}")
+        if stencil is not None and (isinstance(stencil, (bool, np.bool_))
+                                    or not isinstance(stencil, (int, np.integer))):
+            raise ValueError(f"clear stencil must be a whole number or None, got {stencil!r}")
         with self._lock:
             self.color[...] = c
             if self.depth is not None and depth is not None:
                 self.depth.fill(depth)
+            if self.stencil is not None and stencil is not None:
+                self.stencil.fill(int(stencil) & 0xFF)
 
     def __getstate__(self):
         state = self.__dict__.copy()
@@ -97,4 +108,5 @@ class Framebuffer:
         return Texture2D(self.color, filter=filter, wrap=wrap, mipmaps=mipmaps, _share=not mipmaps)
 
     def __repr__(self):
-        return f"Framebuffer({self.width}, {self.height}, depth={self.depth is not None})"
+        return (f"Framebuffer({self.width}, {self.height}, depth={self.depth is not None}, "
+                f"stencil={getattr(self, 'stencil', None) is not None})")

@@ -45,7 +45,8 @@ Conventions (the ones in ``docs/conventions.md``, made precise here):
   (D3D's top-left rule with y counted from GL's bottom row); coverage agrees
   with llvmpipe pixel for pixel.
 * Front faces are counter-clockwise in window coordinates (y up);
-  ``cull_back=True`` drops clockwise ones.
+  ``cull_back=True`` drops clockwise ones (:func:`draw` also takes GL's
+  ``cull`` and ``front_face``).
 * Clipping: triangles that cross the frustum are clipped in homogeneous
   coordinates against all six planes (near ``z >= -w`` and far ``z <= w``
   included), the way Mesa's draw module does it, so nothing is dropped
@@ -97,7 +98,8 @@ Public API: :class:`VisibilityBuffer`, :func:`rasterize`,
 :func:`triangle_setup`, :func:`barycentrics`,
 :func:`barycentric_derivatives`, :func:`window_depth`,
 :func:`pixel_center`, :func:`interpolate`, :func:`draw`,
-:func:`shade_fullscreen`.
+:func:`shade_fullscreen`, :class:`RenderState` (GL's fixed-function state
+of a draw: :mod:`softgl.raster.state`).
 """
 
 from .visibility import RasterStats, VisibilityBuffer, rasterize
@@ -106,10 +108,12 @@ from .interp import (
     triangle_setup, vertex_weights, window_depth,
 )
 from .forward import draw, shade_fullscreen
+from .state import RenderState, StencilFace
 from .spans import next_run
 
 __all__ = [
     "VisibilityBuffer", "RasterStats", "rasterize", "triangle_setup", "barycentrics",
     "barycentric_derivatives", "window_depth", "pixel_center", "interpolate", "vertex_weights",
-    "interpolate3", "MeshFragments", "next_run", "draw", "shade_fullscreen",
+    "interpolate3", "MeshFragments", "next_run", "draw", "shade_fullscreen", "RenderState",
+    "StencilFace",
 ]

@@ -23,13 +23,15 @@ Shader interface (GLSL's, with explicit arguments instead of globals):
 * **Full-screen stage**: ``fragment(x, y, uniforms) -> (r, g, b, a)``,
   called once per pixel of the target.
 
-Blending (the GL blend equation ``GL_FUNC_ADD`` on all four channels of the
-float target, no clamping, as for an RGBA32F attachment):
-
-* ``None``: replace;
-* ``"alpha"``: ``glBlendFunc(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA)``,
-  ``dst = src * a + dst * (1 - a)`` (alpha too);
-* ``"additive"``: ``glBlendFunc(GL_ONE, GL_ONE)``, ``dst = src + dst``.
+State: GL's fixed-function state of a draw is a
+:class:`softgl.raster.RenderState` (``state=``) or its fields as keyword
+arguments (:mod:`softgl.raster.state` lists them): blend factors and
+equations (RGB and alpha separately; ``blend="alpha"`` is
+``("src_alpha", "one_minus_src_alpha")``, ``"additive"`` is ``("one",
+"one")``), the blend colour, the colour write mask, the depth function (all
+eight of GL's) and depth writes, culling of back, front or both faces with
+either winding as the front, polygon offset and the scissor box.  Blending
+is GL's for an RGBA32F attachment: float32, nothing clamped.
 
 Scissor: ``scissor=(x, y, width, height)`` in window pixels (y up) is
 GL's scissor test; fragments outside the box are neither shaded nor
@@ -38,10 +40,10 @@ written, and tiles wholly outside it are skipped.
 Depth: as GL, a fragment is shaded only when it passes the depth test
 (early depth test: fragment functions cannot write depth or discard);
 depth is written only with the test enabled and ``depth_write``.  A target
-without a depth attachment draws with the test off.  Pieces that cannot
-pass the depth test anywhere in a tile are skipped whole, as in
-:func:`softgl.raster.rasterize` (exact: only fragments that would fail are
-skipped).
+without a depth attachment draws with the test off.  With ``less`` and
+``lequal``, pieces that cannot pass the depth test anywhere in a tile are
+skipped whole, as in :func:`softgl.raster.rasterize` (exact: only fragments
+that would fail are skipped).
 
 The tile loop is an ``exact_kernel`` (no fast-math): coverage and depth are
 bit-identical to :func:`softgl.raster.rasterize`'s, and blending is plain
@@ -84,26 +86,35 @@ function in each process (Numba cannot load it from the on-disk cache), so
 the first :func:`draw` with a new fragment function costs a compile.
 """
 
+import dataclasses
+import math
 import threading
 
 import numba
 import numpy as np
 
 from .. import config
-from .._jit import kernel, shader_kernel, user_call_kernel
+from .._jit import exact_kernel, kernel, shader_kernel, user_call_kernel
 from .interp import barycentrics, triangle_setup
+from .primitives import assemble, point_quads, point_size_array, vertex_list
+from .state import (
+    CONSTANT_ALPHA, CONSTANT_COLOR, DECR, DST_ALPHA, DST_COLOR, FUNC_ADD, FUNC_SUBTRACT, F_COLOR,
+    F_OFFSET_FACTOR, F_OFFSET_UNITS, INCR, INCR_WRAP, INVERT, KEEP, MAX, MIN, ONE,
+    ONE_MINUS_CONSTANT_ALPHA, ONE_MINUS_CONSTANT_COLOR, ONE_MINUS_DST_ALPHA, ONE_MINUS_DST_COLOR,
+    ONE_MINUS_SRC_ALPHA, ONE_MINUS_SRC_COLOR, REPLACE, SF_DPFAIL, SF_DPPASS, SF_FUNC, SF_REF,
+    SF_SFAIL, SF_VALUE_MASK, SF_WRITE_MASK, SRC_ALPHA, SRC_COLOR, S_BLEND, S_DEPTH_FUNC,
+    S_DEPTH_TEST, S_DEPTH_WRITE, S_DST_ALPHA, S_DST_RGB, S_EQ_ALPHA, S_EQ_RGB, S_FRONT_CCW, S_MASK,
+    S_OFFSET, S_SRC_ALPHA, S_SRC_RGB, S_STENCIL, S_STENCIL_BACK, S_STENCIL_FRONT, S_WRITE,
+    WRITE_ALPHA, WRITE_GENERAL, WRITE_PLAIN, ZERO, RenderState,
+)
 from .tile import (
-    DEPTH_ALWAYS, DEPTH_LEQUAL, classify_rect, covers_tile, depth_passes, piece_depth,
+    DEPTH_LEQUAL, DEPTH_LESS, classify_rect, covers_tile, depth_bounds, depth_passes, piece_depth,
     piece_in_tile, row_depth_base, row_walk, scissored, tile_max_depth_bits, tile_rect, walk_row,
 )
-from .visibility import _check_geometry, _depth_func, _prepare, scissor_box
-
-BLEND_NONE = 0
-BLEND_ALPHA = 1
-BLEND_ADDITIVE = 2
-BLENDS = {None: BLEND_NONE, "none": BLEND_NONE, "alpha": BLEND_ALPHA, "additive": BLEND_ADDITIVE}
+from .visibility import _check_geometry, _prepare, scissor_box
 
 _ONE = np.float32(1.0)
+_ZERO = np.float32(0.0)
 
 #: The lock of targets that have none of their own (bare arrays, other objects).
 _BARE_TARGET_LOCK = threading.RLock()
@@ -115,41 +126,254 @@ def _target_lock(target):
 
 
 @kernel(inline="always")
-def _blend_write(color, r, c, rgba, blend):
+def _blend_factor(f, s, d, sa, da, k, ka, alpha):
+    """GL's blend factor ``f`` for one channel: source ``s``, destination ``d``,
+    their alphas, the blend colour's channel ``k`` and alpha ``ka`` (all float32)."""
+    if f == ZERO:
+        return _ZERO
+    if f == ONE:
+        return _ONE
+    if f == SRC_ALPHA:
+        return sa
+    if f == ONE_MINUS_SRC_ALPHA:
+        return _ONE - sa
+    if f == SRC_COLOR:
+        return s
+    if f == ONE_MINUS_SRC_COLOR:
+        return _ONE - s
+    if f == DST_COLOR:
+        return d
+    if f == ONE_MINUS_DST_COLOR:
+        return _ONE - d
+    if f == DST_ALPHA:
+        return da
+    if f == ONE_MINUS_DST_ALPHA:
+        return _ONE - da
+    if f == CONSTANT_COLOR:
+        return k
+    if f == ONE_MINUS_CONSTANT_COLOR:
+        return _ONE - k
+    if f == CONSTANT_ALPHA:
+        return ka
+    if f == ONE_MINUS_CONSTANT_ALPHA:
+        return _ONE - ka
+    # SRC_ALPHA_SATURATE: min(As, 1 - Ad) for colour, 1 for alpha
+    if alpha:
+        return _ONE
+    ida = _ONE - da
+    return sa if sa < ida else ida
+
+
+@kernel(inline="always")
+def _blend_channel(eq, fs, fd, s, d, sa, da, k, ka, alpha):
+    """GL's blend equation ``eq`` for one channel, in float32, nothing clamped."""
+    if eq == MIN:
+        return min(s, d)
+    if eq == MAX:
+        return max(s, d)
+    a = s * _blend_factor(fs, s, d, sa, da, k, ka, alpha)
+    b = d * _blend_factor(fd, s, d, sa, da, k, ka, alpha)
+    if eq == FUNC_ADD:
+        return a + b
+    if eq == FUNC_SUBTRACT:
+        return a - b
+    return b - a
+
+
+@kernel(inline="always")
+def _write(color, r, c, rgba, kind):
+    """Pixel (r, c) of ``color`` gets ``rgba`` stored (WRITE_PLAIN) or through one of the
+    two common blends (the kinds of softgl.raster.state.write_kind).
+
+    The two are GL's general blend with those factors, term for term
+    (``s * a + d * (1 - a)``; ``s * 1 + d * 1`` is ``s + d``), so they give
+    _blend_write's bits.  Any other blend or a colour mask goes through
+    ``pending`` and :func:`_flush` after the span, written out in the loops
+    themselves: handing one more array to an inlined helper, or a call, in
+    the per-pixel loop slowed the default path several times over (Numba's
+    reference counts on the arrays, kept per pixel).
+    """
     sr = np.float32(rgba[0])
     sg = np.float32(rgba[1])
     sb = np.float32(rgba[2])
     sa = np.float32(rgba[3])
-    if blend == BLEND_ALPHA:
+    if kind == WRITE_PLAIN:
+        color[r, c, 0] = sr
+        color[r, c, 1] = sg
+        color[r, c, 2] = sb
+        color[r, c, 3] = sa
+    elif kind == WRITE_ALPHA:
         ia = _ONE - sa
         color[r, c, 0] = sr * sa + color[r, c, 0] * ia
         color[r, c, 1] = sg * sa + color[r, c, 1] * ia
         color[r, c, 2] = sb * sa + color[r, c, 2] * ia
         color[r, c, 3] = sa * sa + color[r, c, 3] * ia
-    elif blend == BLEND_ADDITIVE:
-        color[r, c, 0] += sr
-        color[r, c, 1] += sg
-        color[r, c, 2] += sb
-        color[r, c, 3] += sa
     else:
+        color[r, c, 0] = sr + color[r, c, 0]
+        color[r, c, 1] = sg + color[r, c, 1]
+        color[r, c, 2] = sb + color[r, c, 2]
+        color[r, c, 3] = sa + color[r, c, 3]
+
+
+@exact_kernel
+def _flush(color, r, c0, pending, n, bs, kc):
+    """The general blend of the fragments left in ``pending[:n]`` (row k is column
+    ``c0 + k`` of row ``r``), in column order; clears their flags."""
+    for k in range(n):
+        if pending[k, 4] != _ZERO:
+            _blend_write(color, r, c0 + k, (pending[k, 0], pending[k, 1], pending[k, 2],
+                                             pending[k, 3]), bs, kc)
+            pending[k, 4] = _ZERO
+
+
+@kernel(inline="always")
+def _blend_args(st, cst):
+    """(bs, kc) for :func:`_blend_write`: the state's blend slots and the blend colour."""
+    return ((st[0], st[1], st[2], st[3], st[4], st[5], st[6], st[7]),
+            (np.float32(cst[F_COLOR]), np.float32(cst[F_COLOR + 1]), np.float32(cst[F_COLOR + 2]),
+             np.float32(cst[F_COLOR + 3])))
+
+
+@kernel(inline="always")
+def _face(st, base):
+    """A face's seven stencil slots (func, ref, value mask, sfail, dpfail, dppass, write mask)."""
+    return (st[base + SF_FUNC], st[base + SF_REF], st[base + SF_VALUE_MASK],
+            st[base + SF_SFAIL], st[base + SF_DPFAIL], st[base + SF_DPPASS],
+            st[base + SF_WRITE_MASK])
+
+
+# The stencil's and the polygon offset's per-fragment operations are
+# functions of their own, cached, and not inlined by Numba: the tile loops
+# that call them are compiled anew for every fragment function, and Numba's
+# IR inlining of their branches made that compile take several times as
+# long.  The general blend, larger still, runs after each span (_flush).
+@exact_kernel(inline="always")     # into _flush and _compose, compiled once and cached
+def _blend_write(color, r, c, rgba, bs, kc):
+    """Pixel (r, c) of ``color`` gets ``rgba`` through the blend and the colour mask.
+
+    ``bs``: the packed state's first eight slots (blend on, the equations,
+    the four factors, the mask), ``kc`` the blend colour as float32.
+    """
+    sr = np.float32(rgba[0])
+    sg = np.float32(rgba[1])
+    sb = np.float32(rgba[2])
+    sa = np.float32(rgba[3])
+    if bs[S_BLEND] != 0:
+        dr = color[r, c, 0]
+        dg = color[r, c, 1]
+        db = color[r, c, 2]
+        da = color[r, c, 3]
+        ka = kc[3]
+        er = bs[S_EQ_RGB]
+        fs = bs[S_SRC_RGB]
+        fd = bs[S_DST_RGB]
+        sr, sg, sb, sa = (
+            _blend_channel(er, fs, fd, sr, dr, sa, da, kc[0], ka, False),
+            _blend_channel(er, fs, fd, sg, dg, sa, da, kc[1], ka, False),
+            _blend_channel(er, fs, fd, sb, db, sa, da, kc[2], ka, False),
+            _blend_channel(bs[S_EQ_ALPHA], bs[S_SRC_ALPHA], bs[S_DST_ALPHA], sa, da, sa, da, ka,
+                           ka, True))
+    mask = bs[S_MASK]
+    if mask == 15:
         color[r, c, 0] = sr
         color[r, c, 1] = sg
         color[r, c, 2] = sb
         color[r, c, 3] = sa
+    else:
+        if mask & 1:
+            color[r, c, 0] = sr
+        if mask & 2:
+            color[r, c, 1] = sg
+        if mask & 4:
+            color[r, c, 2] = sb
+        if mask & 8:
+            color[r, c, 3] = sa
+
+
+@exact_kernel
+def _polygon_offset(zplane, bbox, p, factor, units):
+    """glPolygonOffset's ``m factor + r units`` for piece ``p`` (float64).
+
+    ``m = max(|dz/dx|, |dz/dy|)``; ``r = 2**(e - 23)``, ``e`` the exponent of
+    the plane's largest depth over the piece's bounding box (at least
+    2**-126): the float32 depth buffer's resolution there (softgl.raster.state).
+    """
+    _lo, hi = depth_bounds(zplane, p, np.int64(bbox[p, 0]), np.int64(bbox[p, 2]),
+                           np.int64(bbox[p, 1]), np.int64(bbox[p, 3]))
+    _mant, e = math.frexp(max(hi, 2.0 ** -126))
+    return max(abs(zplane[p, 1]), abs(zplane[p, 2])) * factor + math.ldexp(1.0, e - 24) * units
+
+
+@exact_kernel
+def _offset_depth(z, offset):
+    """A fragment's depth moved by the polygon offset, in float64, then float32 in [0, 1].
+
+    An offset that is NaN (``inf - inf`` from a huge factor and units of
+    opposite signs) leaves the depth as it is.
+    """
+    if offset != offset:
+        return z
+    zo = np.float32(np.float64(z) + offset)
+    return _ZERO if zo < _ZERO else (_ONE if zo > _ONE else zo)
+
+
+@exact_kernel
+def _stencil_passes(face, stored):
+    """GL's stencil test of a face (:func:`_face`'s seven): ``(ref & value_mask) func
+    (stored & value_mask)``."""
+    vm = face[2]
+    return depth_passes(face[1] & vm, np.int64(stored) & vm, face[0])
+
+
+@exact_kernel
+def _stencil_write(stencil, r, c, op, ref, write_mask):
+    """GL's stencil operation ``op`` on pixel (r, c) of the 8-bit buffer, through the write mask."""
+    old = np.int64(stencil[r, c])
+    if op == KEEP:
+        return
+    if op == ZERO:
+        new = np.int64(0)
+    elif op == REPLACE:
+        new = np.int64(ref)
+    elif op == INCR:
+        new = min(old + 1, 255)
+    elif op == DECR:
+        new = max(old - 1, 0)
+    elif op == INVERT:
+        new = ~old & 255
+    elif op == INCR_WRAP:
+        new = (old + 1) & 255
+    else:                                   # DECR_WRAP
+        new = (old - 1) & 255
+    stencil[r, c] = np.uint8((old & ~write_mask) | (new & write_mask))
 
 
 _NO_RGBA = (np.float32(0.0), np.float32(0.0), np.float32(0.0), np.float32(0.0))
 
 
 @kernel
-def _compose(color, src, mask, blend):
-    # A compiled program's image into the target: its written pixels through
-    # the same blend as a fragment function's (discarded ones leave it as is).
-    for r in range(color.shape[0]):
-        for c in range(color.shape[1]):
+def _compose(color, src, mask, st, cst, clip, stencil):
+    # A compiled program's image into the target: its written pixels inside
+    # the scissor box that pass the stencil test through the same blend and
+    # mask as a fragment function's (discarded ones leave it as is).
+    height = color.shape[0]
+    face = _face(st, S_STENCIL_FRONT)
+    bs, kc = _blend_args(st, cst)
+    kind = st[S_WRITE]
+    for py in range(max(clip[2], 0), min(clip[3], height - 1) + 1):
+        r = height - 1 - py
+        for c in range(max(clip[0], 0), min(clip[1], color.shape[1] - 1) + 1):
             if mask[r, c]:
-                _blend_write(color, r, c, (src[r, c, 0], src[r, c, 1], src[r, c, 2],
-                                           src[r, c, 3]), blend)
+                if st[S_STENCIL] != 0 and not _stencil_passes(face, stencil[r, c]):
+                    _stencil_write(stencil, r, c, face[3], face[1], face[6])
+                    continue
+                rgba = (src[r, c, 0], src[r, c, 1], src[r, c, 2], src[r, c, 3])
+                if kind == WRITE_GENERAL:
+                    _blend_write(color, r, c, rgba, bs, kc)
+                else:
+                    _write(color, r, c, rgba, kind)
+                if st[S_STENCIL] != 0:
+                    _stencil_write(stencil, r, c, face[5], face[1], face[6])
 
 
 # The frames between the tile loops and a user's fragment function.  They
@@ -181,9 +405,9 @@ def _call_fullscreen(fragment, x, y, uniforms):
 
 
 @shader_kernel(exact=True)
-def _draw_tiles(part, nparts, tile_start, tile_items, edges, bbox, zplane, ids, width, height,
-                tile, ntx, setup, indices, varyings, fragment, uniforms, depth_test, depth_func,
-                depth_write, blend, color, depth, failed, clip):
+def _draw_tiles(part, nparts, tile_start, tile_items, edges, bbox, zplane, ids, ccw, width,
+                height, tile, ntx, setup, indices, varyings, fragment, uniforms, st, cst, color,
+                depth, stencil, failed, clip):
     # Thread ``part`` of ``nparts`` draws tiles part, part + nparts, ...: tiles
     # dealt round-robin, as tile.tile_order does for prange.  When the
     # fragment raises, row ``part`` of ``failed`` gets (1, tile, x, y, v...)
@@ -191,8 +415,26 @@ def _draw_tiles(part, nparts, tile_start, tile_items, edges, bbox, zplane, ids, 
     # tile once one has failed.
     ntiles = tile_start.shape[0] - 1
     nv = varyings.shape[1]
-    early_z = depth_test and depth_func != DEPTH_ALWAYS
+    depth_test = st[S_DEPTH_TEST] != 0
+    depth_func = st[S_DEPTH_FUNC]
+    depth_write = st[S_DEPTH_WRITE] != 0
+    # Early-z needs a bound on the tile's farthest depth: less and lequal only.
     leq = depth_func == DEPTH_LEQUAL
+    offset = depth_test and st[S_OFFSET] != 0
+    factor = cst[F_OFFSET_FACTOR]
+    units = cst[F_OFFSET_UNITS]
+    use_stencil = st[S_STENCIL] != 0
+    front_ccw = st[S_FRONT_CCW] != 0
+    # Early-z needs a bound on the tile's farthest depth (less and lequal),
+    # the plane's own depths (no polygon offset), and no stencil test (whose
+    # operations see the fragments that fail the depth test).
+    early_z = depth_test and (depth_func == DEPTH_LESS or leq) and not offset \
+        and not use_stencil
+    zo = 0.0
+    face = _face(st, S_STENCIL_FRONT)
+    bs, kc = _blend_args(st, cst)
+    kind = st[S_WRITE]
+    pending = np.zeros((tile, 5), np.float32)
     zfar_bits = np.zeros(1, np.int32)
     zfar_f32 = zfar_bits.view(np.float32)
     depth_bits = depth.reshape(-1).view(np.int32)
@@ -219,7 +461,7 @@ def _draw_tiles(part, nparts, tile_start, tile_items, edges, bbox, zplane, ids, 
             if mask < 0:
                 continue
             if early_z and depth_write and covers_tile(mask, x0, x1, y0, y1, rect):
-                zfar = min(zfar, zhi)
+                zfar = min(zfar, zhi)   # zhi is clamped to [0, 1], as every depth is
             t = ids[p]
             i0 = indices[t, 0]
             i1 = indices[t, 1]
@@ -228,6 +470,10 @@ def _draw_tiles(part, nparts, tile_start, tile_items, edges, bbox, zplane, ids, 
             zx = zplane[p, 1]
             zy = zplane[p, 2]
             zx32 = np.float32(zx)
+            if offset:
+                zo = _polygon_offset(zplane, bbox, p, factor, units)
+            if use_stencil:
+                face = _face(st, S_STENCIL_FRONT if ccw[p] == front_ccw else S_STENCIL_BACK)
             # The same row walk as tile.raster_piece; the pixels then go one
             # at a time, as each one calls the fragment function (the
             # visibility path's depth span is a select-and-store SIMD loop,
@@ -242,8 +488,15 @@ def _draw_tiles(part, nparts, tile_start, tile_items, edges, bbox, zplane, ids, 
                 y = py + 0.5
                 for px in range(lo, hi + 1):
                     z = piece_depth(zb, zx32, px - c_lo)
+                    if offset:
+                        z = _offset_depth(z, zo)
+                    if use_stencil and not _stencil_passes(face, stencil[r, px]):
+                        _stencil_write(stencil, r, px, face[3], face[1], face[6])
+                        continue
                     if depth_test:
                         if not depth_passes(z, depth[r, px], depth_func):
+                            if use_stencil:
+                                _stencil_write(stencil, r, px, face[4], face[1], face[6])
                             continue
                     x = px + 0.5
                     b0, b1, b2 = barycentrics(setup, t, x, y)
@@ -258,29 +511,69 @@ def _draw_tiles(part, nparts, tile_start, tile_items, edges, bbox, zplane, ids, 
                                                              + b1 * varyings[i1, m]
                                                              + b2 * varyings[i2, m])
                         _record_failure(failed, part, k, x, y)
+                        if kind == WRITE_GENERAL:
+                            _flush(color, r, lo, pending, px - lo, bs, kc)
                         return
-                    _blend_write(color, r, px, rgba, blend)
+                    if kind == WRITE_GENERAL:
+                        pending[px - lo, 0] = rgba[0]
+                        pending[px - lo, 1] = rgba[1]
+                        pending[px - lo, 2] = rgba[2]
+                        pending[px - lo, 3] = rgba[3]
+                        pending[px - lo, 4] = _ONE
+                    else:
+                        _write(color, r, px, rgba, kind)
                     if depth_test and depth_write:
                         depth[r, px] = z
+                    if use_stencil:
+                        _stencil_write(stencil, r, px, face[5], face[1], face[6])
+                if kind == WRITE_GENERAL:
+                    _flush(color, r, lo, pending, hi - lo + 1, bs, kc)
 
 
 @shader_kernel
-def _fullscreen_rows(part, nparts, fragment, uniforms, blend, color, failed):
-    # Thread ``part`` of ``nparts`` shades rows part, part + nparts, ...;
-    # ``failed`` as in _draw_tiles, with the row for the tile.
+def _fullscreen_rows(part, nparts, fragment, uniforms, st, cst, color, stencil, failed, clip):
+    # Thread ``part`` of ``nparts`` shades rows part, part + nparts, ... (of
+    # the scissor box ``clip``); ``failed`` as in _draw_tiles, with the row
+    # for the tile.
     height = color.shape[0]
     width = color.shape[1]
-    for r in range(part, height, nparts):
+    r_lo = height - 1 - min(clip[3], height - 1)
+    r_hi = height - 1 - max(clip[2], 0)
+    c_lo = max(clip[0], 0)
+    c_hi = min(clip[1], width - 1)
+    bs, kc = _blend_args(st, cst)
+    kind = st[S_WRITE]
+    use_stencil = st[S_STENCIL] != 0
+    face = _face(st, S_STENCIL_FRONT)
+    pending = np.zeros((max(c_hi - c_lo + 1, 1), 5), np.float32)
+    for r in range(r_lo + part, r_hi + 1, nparts):
         if _any_failed(failed):
             return
         y = np.float32(height - r - 0.5)
-        for c in range(width):
+        for c in range(c_lo, c_hi + 1):
+            # a full-screen pass is one front face; no depth test
+            if use_stencil and not _stencil_passes(face, stencil[r, c]):
+                _stencil_write(stencil, r, c, face[3], face[1], face[6])
+                continue
             x = np.float32(c + 0.5)
             ok, rgba = _call_fullscreen(fragment, x, y, uniforms)
             if not ok:
                 _record_failure(failed, part, r, x, y)
+                if kind == WRITE_GENERAL:
+                    _flush(color, r, c_lo, pending, c - c_lo, bs, kc)
                 return
-            _blend_write(color, r, c, rgba, blend)
+            if kind == WRITE_GENERAL:
+                pending[c - c_lo, 0] = rgba[0]
+                pending[c - c_lo, 1] = rgba[1]
+                pending[c - c_lo, 2] = rgba[2]
+                pending[c - c_lo, 3] = rgba[3]
+                pending[c - c_lo, 4] = _ONE
+            else:
+                _write(color, r, c, rgba, kind)
+            if use_stencil:
+                _stencil_write(stencil, r, c, face[5], face[1], face[6])
+        if kind == WRITE_GENERAL:
+            _flush(color, r, c_lo, pending, c_hi - c_lo + 1, bs, kc)
 
 
 @kernel(inline="always")
@@ -363,11 +656,35 @@ def _raise_fragment_error(failed, fragment, uniforms, what, with_varyings):
                        "from Python")
 
 
-def _blend_mode(blend):
-    try:
-        return BLENDS[blend if blend is None else str(blend).lower()]
-    except KeyError:
-        raise ValueError(f"blend must be None, 'alpha' or 'additive', got {blend!r}") from None
+#: Options of a full-screen pass: the per-fragment operations that apply
+#: without geometry or depth.
+_FULLSCREEN_OPTIONS = ("blend", "blend_equation", "blend_color", "color_mask", "scissor",
+                       "stencil")
+
+
+def _stencil_attachment(target, st, height, width):
+    """``(st, stencil)``: the target's stencil array (or a stand-in) and the packed state
+    with the test off where there is none (GL: it passes and nothing is kept)."""
+    stencil = getattr(target, "stencil", None)
+    if stencil is None:
+        return st[:S_STENCIL] + (0,) + st[S_STENCIL + 1:], np.zeros((1, 1), np.uint8)
+    if not isinstance(stencil, np.ndarray) or stencil.shape != (height, width) \
+            or stencil.dtype != np.uint8 or not stencil.flags.c_contiguous \
+            or not stencil.flags.writeable:
+        raise ValueError(f"stencil attachment must be a writeable C-contiguous ({height}, "
+                         f"{width}) uint8 array or None")
+    return st, stencil
+
+
+def _fullscreen_state(state, options):
+    """The RenderState of a full-screen pass; options that need geometry or depth are refused
+    (a ``state=`` record's other fields are simply not used)."""
+    rs = RenderState.of(state, options)
+    ignored = [k for k in options if k not in _FULLSCREEN_OPTIONS]
+    if ignored:
+        raise ValueError(f"shade_fullscreen has no geometry or depth: {ignored[0]}= does not "
+                         f"apply (it takes {list(_FULLSCREEN_OPTIONS)})")
+    return rs
 
 
 def _color_target(target):
@@ -411,23 +728,45 @@ def _check_returns_rgba(fragment, argtypes, what):
                          f"{getattr(fragment, '__name__', 'it')} returns {rt}")
 
 
-def draw(framebuffer, pos_clip, varyings, indices, fragment, uniforms=(), *, blend=None,
-         depth_test=True, depth_func="less", depth_write=True, cull_back=False, scissor=None):
+def draw(framebuffer, pos_clip, varyings, indices, fragment, uniforms=(), *, mode="triangles",
+         point_size=None, state=None, **options):
     """Draw an indexed triangle mesh with a fragment function (forward shading).
 
     ``framebuffer``: a :class:`softgl.framebuffer.Framebuffer` (or anything
-    with ``.color`` (H, W, 4) float32 and ``.depth`` (H, W) float32 or None).
-    ``varyings``: (N, V) float32 or None.  See the module docstring for
-    ``fragment``, ``blend`` and the depth rules.  ``scissor``: GL's scissor
-    test, ``(x, y, width, height)`` in window pixels (y up): fragments
-    outside it are neither shaded nor written.
-    """
+    with ``.color`` (H, W, 4) float32, ``.depth`` (H, W) float32 or None and
+    optionally ``.stencil`` (H, W) uint8).  ``varyings``: (N, V) float32 or
+    None.  See the module docstring for ``fragment`` and the depth rules.
+    ``mode``: ``"triangles"`` (``indices`` (T, 3) int32),
+    ``"triangle_strip"`` or ``"triangle_fan"`` (``indices`` a 1-D int32
+    list of vertices, or None for all in order), assembled as GL does
+    (:mod:`softgl.raster.primitives`), or ``"points"`` (``indices`` as for a
+    strip), squares of ``point_size`` (a number, default 1, or one per
+    vertex: gl_PointSize) whose fragments get ``gl_PointCoord`` after the
+    varyings in ``v``.
 
+    The fixed-function state is a :class:`softgl.raster.RenderState`
+    (``state=``) and/or its fields as keywords, which override it:
+    ``blend``, ``blend_equation``, ``blend_color``, ``color_mask``,
+    ``depth_test``, ``depth_func``, ``depth_write``, ``cull``
+    (``cull_back=True`` is ``cull="back"``), ``front_face``,
+    ``polygon_offset`` and ``scissor`` (``(x, y, width, height)`` in window
+    pixels, y up: fragments outside it are neither shaded nor written).
+    """
+    rs = RenderState.of(state, options)
     color = _color_target(framebuffer)
     height, width = color.shape[:2]
     depth = getattr(framebuffer, "depth", None)
     _check_fragment(fragment)
-    pos_clip, indices = _check_geometry(pos_clip, indices)
+    points = isinstance(mode, str) and mode == "points"
+    if points:
+        pos_clip, _ = _check_geometry(pos_clip, np.zeros((0, 3), np.int32))
+        vertices = vertex_list(mode, indices, pos_clip.shape[0])
+    else:
+        if point_size is not None:
+            raise ValueError(f"point_size is for mode='points', not {mode!r}")
+        if not (isinstance(mode, str) and mode == "triangles"):
+            indices = assemble(mode, indices, np.shape(pos_clip)[0] if np.ndim(pos_clip) else 0)
+        pos_clip, indices = _check_geometry(pos_clip, indices)
     if varyings is None:
         varyings = np.zeros((pos_clip.shape[0], 0), np.float32)
     varyings = np.asarray(varyings)
@@ -438,37 +777,46 @@ def draw(framebuffer, pos_clip, varyings, indices, fragment, uniforms=(), *, ble
     if varyings.dtype != np.float32:
         raise ValueError(f"varyings must be float32, got {varyings.dtype}")
     varyings = np.ascontiguousarray(varyings)
-    func = _depth_func(depth_func)
-    use_depth = bool(depth_test) and depth is not None
+    if points:
+        sizes = point_size_array(1.0 if point_size is None else point_size, pos_clip.shape[0])
+        pos_clip, varyings, indices = point_quads(pos_clip, varyings, vertices, sizes, width,
+                                                  height)
+        # points are front faces, never culled, and take no polygon offset
+        rs = dataclasses.replace(rs, cull=None, front_face="ccw", polygon_offset=None)
+    st, cst = rs.packed()
+    use_depth = bool(rs.depth_test) and depth is not None
     if depth is None:
         depth = np.ones((1, 1), np.float32)
     elif not isinstance(depth, np.ndarray) or depth.shape != (height, width) \
             or depth.dtype != np.float32 or not depth.flags.c_contiguous or not depth.flags.writeable:
         raise ValueError(f"depth attachment must be a writeable C-contiguous ({height}, {width}) "
                          "float32 array or None")
-    mode = _blend_mode(blend)
-    clip = scissor_box(scissor, width, height)
+    st = st[:S_DEPTH_TEST] + (int(use_depth),) + st[S_DEPTH_TEST + 1:]
+    st, stencil = _stencil_attachment(framebuffer, st, height, width)
+    clip = scissor_box(rs.scissor, width, height)
     _check_returns_rgba(fragment, (numba.float32[::1], numba.float32, numba.float32,
                                    numba.typeof(uniforms)), "fragment(v, x, y, uniforms)")
-    pieces = _prepare(pos_clip, indices, width, height, cull_back)   # work arrays of this call only
+    pieces = _prepare(pos_clip, indices, width, height, rs.cull_bits())   # this call's own arrays
     if not pieces.count:
         return
     setup = triangle_setup(pos_clip, indices, width, height)
     failed = _failure_record(varyings.shape[1])
     with _target_lock(framebuffer):
         _run_parts(_draw_tiles, pieces.tile_start, pieces.tile_items, pieces.edges, pieces.bbox,
-                   pieces.zplane, pieces.ids, width, height, config.TILE_SIZE, pieces.ntx, setup,
-                   indices, varyings, fragment, uniforms, use_depth, func, bool(depth_write), mode,
-                   color, depth, failed, clip)
+                   pieces.zplane, pieces.ids, pieces.ccw, width, height, config.TILE_SIZE,
+                   pieces.ntx, setup, indices, varyings, fragment, uniforms, st, cst, color, depth,
+                   stencil, failed, clip)
     _raise_fragment_error(failed, fragment, uniforms, "draw", True)
 
 
-def shade_fullscreen(target, fragment, uniforms=(), *, blend=None, textures=None):
+def shade_fullscreen(target, fragment, uniforms=(), *, textures=None, state=None, **options):
     """Run ``fragment(x, y, uniforms) -> (r, g, b, a)`` on every pixel of ``target``.
 
     ``target`` is a Framebuffer (its colour attachment is written; depth is
     untouched, as a full-screen pass with the depth test off) or an
-    (H, W, 4) float32 array.  ``x, y`` are ``gl_FragCoord.xy``.
+    (H, W, 4) float32 array.  ``x, y`` are ``gl_FragCoord.xy``.  The
+    state's ``blend``, ``blend_equation``, ``blend_color``, ``color_mask``
+    and ``scissor`` apply as in :func:`draw` (``state=`` and/or keywords).
 
     ``fragment`` may also be a compiled GLSL fragment program
     (:func:`softgl.compile_glsl`): then ``uniforms`` is a dict by GLSL name,
@@ -476,23 +824,25 @@ def shade_fullscreen(target, fragment, uniforms=(), *, blend=None, textures=None
     blend, and the pixels it discards keep the target's colour.
     """
     color = _color_target(target)
+    rs = _fullscreen_state(state, options)
+    st, cst = rs.packed()
+    height, width = color.shape[:2]
+    st, stencil = _stencil_attachment(target, st, height, width)
+    clip = scissor_box(rs.scissor, width, height)
     if hasattr(fragment, "render_with_mask"):
         fragment._float_output("shade_fullscreen")
-        mode = _blend_mode(blend)
-        height, width = color.shape[:2]
         src, mask = fragment.render_with_mask((width, height), uniforms=dict(uniforms or {}),
                                               textures=textures)
         with _target_lock(target):
-            _compose(color, src, mask, mode)
+            _compose(color, src, mask, st, cst, clip, stencil)
         return
     if textures is not None:
         raise TypeError("textures= is for compiled GLSL programs; a fragment function reads "
                         "its textures from its uniforms")
     _check_fragment(fragment)
-    mode = _blend_mode(blend)
     _check_returns_rgba(fragment, (numba.float32, numba.float32, numba.typeof(uniforms)),
                         "fragment(x, y, uniforms)")
     failed = _failure_record(0)
     with _target_lock(target):
-        _run_parts(_fullscreen_rows, fragment, uniforms, mode, color, failed)
+        _run_parts(_fullscreen_rows, fragment, uniforms, st, cst, color, stencil, failed, clip)
     _raise_fragment_error(failed, fragment, uniforms, "shade_fullscreen", False)

@@ -100,7 +100,10 @@ def _fixed(v, width, height, fused):
 
 
 def screen_pieces(pos_clip, indices, width, height, cull_back=False):
-    """Clip, project, snap and cull: a list of (t, [(xf, yf, x, y, z_win)] * 3) pieces."""
+    """Clip, project, snap and cull: a list of (t, [(xf, yf, x, y, z_win)] * 3) pieces.
+
+    ``cull_back``: True (or 1) drops clockwise pieces, 2 counter-clockwise
+    ones, 3 both (the setup's culling bits)."""
     pieces = []
     for t, tri in enumerate(np.asarray(indices)):
         vs = [tuple(_F32(c) for c in pos_clip[i]) for i in tri]
@@ -122,7 +125,8 @@ def screen_pieces(pos_clip, indices, width, height, cull_back=False):
                 continue
             fixed = [polygon[0][1:], b[1:], c[1:]]
             area = _area(fixed)
-            if area != 0 and not (cull_back and area < 0):
+            cull = int(cull_back)
+            if area != 0 and not ((cull & 1 and area < 0) or (cull & 2 and area > 0)):
                 pieces.append((t, fixed))
     return pieces
 

@@ -42,7 +42,9 @@ Stages, per vertex and then per triangle:
    and every edge function fits int64 with room to spare.
 4. **Facing and culling** per piece: the sign of the snapped fixed-point
    area (exact integer arithmetic); positive is counter-clockwise in GL
-   window coordinates (y up), the front face; zero area is dropped.
+   window coordinates (y up); zero area is dropped, and ``cull`` bit 0
+   drops negative areas, bit 1 positive ones (which is the front face is
+   :class:`softgl.raster.state.RenderState`'s ``front_face``).
 5. **Edge equations** of the counter-clockwise piece, in fixed point::
 
        E(px, py) = A px + B py + C,   A = -256 dy,  B = 256 dx,
@@ -209,7 +211,7 @@ def _depth_plane(x0, y0, z0, x1, y1, z1, x2, y2, z2):
 
 
 @exact_kernel
-def _emit_piece(v0, v1, v2, cull_back, width, height, slot, tid, edges, bbox, zplane, ids):
+def _emit_piece(v0, v1, v2, cull, width, height, slot, tid, edges, bbox, zplane, ids, ccw):
     """Cull, bound and store one triangle in ``slot``; returns 1, or 0 if it draws nothing.
 
     Each vertex is ``(xf, yf, x, y, z)``: snapped fixed-point position, float
@@ -222,7 +224,7 @@ def _emit_piece(v0, v1, v2, cull_back, width, height, slot, tid, edges, bbox, zp
     x2 = v2[0]
     y2 = v2[1]
     area = (x1 - x0) * (y2 - y0) - (x2 - x0) * (y1 - y0)
-    if area == 0 or (cull_back and area < 0):
+    if area == 0 or ((cull & 1) != 0 and area < 0) or ((cull & 2) != 0 and area > 0):
         return 0
     # Pixel bounding box: centres (256 px) inside [min, max] of the vertices.
     xmin = min(x0, min(x1, x2))
@@ -271,6 +273,7 @@ def _emit_piece(v0, v1, v2, cull_back, width, height, slot, tid, edges, bbox, zp
     zplane[slot, 1] = zx
     zplane[slot, 2] = zy
     ids[slot] = tid
+    ccw[slot] = area > 0     # the winding, for front-facing tests (stencil)
     return 1
 
 
@@ -383,8 +386,8 @@ def _vertex(fix, win, i):
 
 
 @exact_kernel
-def _clipped_pieces(t, pos, indices, code, fix, win, width, height, cull_back, base,
-                    edges, bbox, zplane, ids):
+def _clipped_pieces(t, pos, indices, code, fix, win, width, height, cull, base,
+                    edges, bbox, zplane, ids, ccw):
     """Clip triangle t (finite, not trivially outside) and store its pieces from slot base on.
 
     Returns the number of pieces.  Allocates its small polygon buffers: this
@@ -420,8 +423,8 @@ def _clipped_pieces(t, pos, indices, code, fix, win, width, height, cull_back, b
     for k in range(2, n):
         okc, vc = _clipped_vertex(poly, orig, k, code, fix, win, half_w, half_h)
         if okb and okc:
-            count += _emit_piece(va, vb, vc, cull_back, width, height, base + count, t,
-                                 edges, bbox, zplane, ids)
+            count += _emit_piece(va, vb, vc, cull, width, height, base + count, t,
+                                 edges, bbox, zplane, ids, ccw)
         okb, vb = okc, vc
     return count
 
@@ -448,8 +451,8 @@ def _count_may_clip(indices, code):
 
 
 @exact_kernel(parallel=True)
-def _setup_unclipped(pos, indices, code, fix, win, width, height, cull_back, status,
-                     edges, bbox, zplane, ids):
+def _setup_unclipped(pos, indices, code, fix, win, width, height, cull, status,
+                     edges, bbox, zplane, ids, ccw):
     """Pass 1, per triangle: the common case writes its piece into slot t."""
     for t in prange(indices.shape[0]):
         i0 = indices[t, 0]
@@ -464,14 +467,15 @@ def _setup_unclipped(pos, indices, code, fix, win, width, height, cull_back, sta
             status[t] = STATUS_CLIP
         else:
             status[t] = _emit_piece(_vertex(fix, win, i0), _vertex(fix, win, i1),
-                                    _vertex(fix, win, i2), cull_back, width, height, t, t,
-                                    edges, bbox, zplane, ids)
+                                    _vertex(fix, win, i2), cull, width, height, t, t,
+                                    edges, bbox, zplane, ids, ccw)
 
 
 @exact_kernel(parallel=True)
-def _setup_clipped(pos, indices, code, fix, win, width, height, cull_back, clipped, first_slot,
-                   counts, edges, bbox, zplane, ids):
+def _setup_clipped(pos, indices, code, fix, win, width, height, cull, clipped, first_slot,
+                   counts, edges, bbox, zplane, ids, ccw):
     """Pass 2, per clipped triangle k: pieces into slots first_slot + MAX_PIECES * k + j."""
     for k in prange(clipped.shape[0]):
         counts[k] = _clipped_pieces(clipped[k], pos, indices, code, fix, win, width, height,
-                                    cull_back, first_slot + MAX_PIECES * k, edges, bbox, zplane, ids)
+                                    cull, first_slot + MAX_PIECES * k, edges, bbox, zplane, ids,
+                                    ccw)

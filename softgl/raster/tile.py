@@ -46,7 +46,14 @@ from .._jit import exact_kernel
 DEPTH_LESS = 0
 DEPTH_LEQUAL = 1
 DEPTH_ALWAYS = 2
+#: The depth functions of the visibility buffer's tile loop (raster_tiles).
 DEPTH_FUNCS = {"less": DEPTH_LESS, "lequal": DEPTH_LEQUAL, "always": DEPTH_ALWAYS}
+# GL's other five, for the forward paths (depth_passes; softgl.raster.state).
+DEPTH_NEVER = 3
+DEPTH_EQUAL = 4
+DEPTH_GREATER = 5
+DEPTH_NOTEQUAL = 6
+DEPTH_GEQUAL = 7
 
 
 @exact_kernel(inline="always")
@@ -244,11 +251,22 @@ def piece_depth(zb, zx32, k):
 
 @exact_kernel(inline="always")
 def depth_passes(z, d, depth_func):
+    """GL's depth test of a fragment at depth ``z`` against the stored ``d``."""
     if depth_func == DEPTH_LESS:
         return z < d
     if depth_func == DEPTH_LEQUAL:
         return z <= d
-    return True
+    if depth_func == DEPTH_ALWAYS:
+        return True
+    if depth_func == DEPTH_GREATER:
+        return z > d
+    if depth_func == DEPTH_GEQUAL:
+        return z >= d
+    if depth_func == DEPTH_EQUAL:
+        return z == d
+    if depth_func == DEPTH_NOTEQUAL:
+        return z != d
+    return False
 
 
 @exact_kernel(inline="always")

@@ -27,7 +27,7 @@ RasterStats = namedtuple("RasterStats", "triangles pieces bin_entries")
 RasterStats.__doc__ = ("What :func:`rasterize` did: input triangles, pieces after clipping "
                        "and culling, tile-bin entries.")
 
-Pieces = namedtuple("Pieces", "edges bbox zplane ids tile_start tile_items ntx nty count")
+Pieces = namedtuple("Pieces", "edges bbox zplane ids ccw tile_start tile_items ntx nty count")
 
 
 class VisibilityBuffer:
@@ -128,8 +128,12 @@ def _check_geometry(pos_clip, indices):
     return np.ascontiguousarray(pos_clip), np.ascontiguousarray(indices)
 
 
-def _prepare(pos_clip, indices, width, height, cull_back, tile=config.TILE_SIZE, work=None):
+def _prepare(pos_clip, indices, width, height, cull, tile=config.TILE_SIZE, work=None):
     """Setup and binning shared by every drawing path: returns :data:`Pieces`.
+
+    ``cull``: bit 0 drops clockwise triangles (in window coordinates, y up),
+    bit 1 counter-clockwise ones (:meth:`softgl.raster.state.RenderState.cull_bits`);
+    ``True`` is 1, back faces with counter-clockwise fronts.
 
     ``work``: a dict of reusable arrays (:func:`softgl.buffers.work_array`), or None.
     """
@@ -153,20 +157,21 @@ def _prepare(pos_clip, indices, width, height, cull_back, tile=config.TILE_SIZE,
     bbox = work_array(work, "bbox", (slots, 4), np.int32)
     zplane = work_array(work, "zplane", (slots, 3), np.float64)
     ids = work_array(work, "ids", (slots,), np.int32)
+    ccw = work_array(work, "ccw", (slots,), np.bool_)
     if t:
-        _setup_unclipped(pos_clip, indices, code, fix, win, width, height, bool(cull_back), status,
-                         edges, bbox, zplane, ids)
+        _setup_unclipped(pos_clip, indices, code, fix, win, width, height, int(cull), status,
+                         edges, bbox, zplane, ids, ccw)
     clipped = np.flatnonzero(status == STATUS_CLIP).astype(np.int64)
     counts = np.zeros(clipped.shape[0], np.int64)
     if clipped.shape[0]:
-        _setup_clipped(pos_clip, indices, code, fix, win, width, height, bool(cull_back), clipped,
-                       t, counts, edges, bbox, zplane, ids)
+        _setup_clipped(pos_clip, indices, code, fix, win, width, height, int(cull), clipped,
+                       t, counts, edges, bbox, zplane, ids, ccw)
     ntx = -(-width // tile)
     nty = -(-height // tile)
     shift = tile.bit_length() - 1
     tile_start, tile_items = bin_pieces(status, counts, bbox, height, shift, ntx, nty)
     npieces = int((status == STATUS_ONE).sum() + counts.sum())
-    return Pieces(edges, bbox, zplane, ids, tile_start, tile_items, ntx, nty, npieces)
+    return Pieces(edges, bbox, zplane, ids, ccw, tile_start, tile_items, ntx, nty, npieces)
 
 
 def _check_id_base(id_base, triangles):

@@ -321,6 +321,163 @@ class GLReference:
             depth_att.release()
             prog.release()
 
+    def render_draws(self, vertex_src, fragment_src, size, draws, *, uniforms=None,
+                     clear=(0.0, 0.0, 0.0, 0.0), clear_depth=1.0, clear_stencil=0):
+        """Several draws of one program into one fresh target, each with its own GL state.
+
+        ``draws``: a list of ``(attributes, indices, state)`` or ``(attributes,
+        indices, state, mode)`` (``mode`` as softgl's ``draw`` names GL's
+        triangle modes), ``state`` a
+        :class:`softgl.raster.RenderState` (or a dict of its fields), set
+        through moderngl (and through GL itself for what moderngl does not
+        wrap: the blend colour, the stencil state) before that draw, as
+        softgl's ``draw`` reads it.  ``attributes`` None draws
+        :data:`FULLSCREEN_VERTEX`'s triangle (vertex_src is then ignored for
+        it).  The target is RGBA32F with a 24-bit depth, 8-bit stencil
+        renderbuffer.  Returns ``(colour, depth, stencil)`` images, row 0 at
+        the top.
+        """
+        from ..raster.state import RenderState
+
+        prog = self.program(vertex_src, fragment_src)
+        full = self.program(FULLSCREEN_VERTEX, fragment_src)
+        w, h = size
+        color = self.ctx.texture((w, h), 4, dtype="f4")
+        fbo = self.ctx.framebuffer(color_attachments=[color])
+        rb = self._depth_stencil_renderbuffer(fbo, w, h)
+        buffers = []
+        try:
+            fbo.use()
+            self.ctx.viewport = (0, 0, w, h)
+            self._apply_state(fbo, RenderState(depth_test=False))
+            self._gl("glClearColor", "ffff")(*clear)
+            self._gl("glClearDepth", "d")(clear_depth)
+            self._gl("glClearStencil", "i")(clear_stencil)
+            self._gl("glClear", "u")(0x4000 | 0x100 | 0x400)   # colour, depth, stencil
+            for p in (prog, full):
+                self._set_uniforms(p, uniforms)
+            modes = {"triangles": self.ctx.TRIANGLES, "triangle_strip": self.ctx.TRIANGLE_STRIP,
+                     "triangle_fan": self.ctx.TRIANGLE_FAN, "points": self.ctx.POINTS}
+            self.ctx.enable(self.ctx.PROGRAM_POINT_SIZE)     # gl_PointSize from the vertex stage
+            for attributes, indices, state, *mode in draws:
+                rs = state if isinstance(state, RenderState) else RenderState.of(None, state)
+                self._apply_state(fbo, rs)
+                if attributes is None:
+                    self.ctx.vertex_array(full, []).render(mode=self.ctx.TRIANGLES, vertices=3)
+                else:
+                    vao = self._vertex_array(prog, attributes, indices, buffers)
+                    vao.render(mode=modes[mode[0] if mode else "triangles"])
+            self.ctx.finish()
+            depth = self._read_pixels(w, h, 0x1902, 0x1406, np.float32)      # DEPTH_COMPONENT
+            stencil = self._read_pixels(w, h, 0x1901, 0x1401, np.uint8)      # STENCIL_INDEX
+            return self._read(color, size), depth, stencil
+        finally:
+            self._apply_state(fbo, RenderState(depth_test=False))
+            self.ctx.scissor = None
+            for b in buffers:
+                b.release()
+            fbo.release()
+            color.release()
+            self._gl("glDeleteRenderbuffers", "ip")(1, self._uint_ref(rb))   # a pointer to rb
+            prog.release()
+            full.release()
+
+    def _depth_stencil_renderbuffer(self, fbo, w, h):
+        """A GL_DEPTH24_STENCIL8 renderbuffer attached to ``fbo`` (moderngl makes none)."""
+        ref = self._uint_ref(0)
+        self._gl("glGenRenderbuffers", "ip")(1, ref)
+        rb = ref.contents.value
+        self._gl("glBindRenderbuffer", "uu")(0x8D41, rb)                      # GL_RENDERBUFFER
+        self._gl("glRenderbufferStorage", "uuii")(0x8D41, 0x88F0, w, h)       # DEPTH24_STENCIL8
+        fbo.use()
+        self._gl("glFramebufferRenderbuffer", "uuuu")(0x8D40, 0x821A, 0x8D41, rb)
+        return rb
+
+    @staticmethod
+    def _uint_ref(value):
+        """A pointer to a GLuint holding ``value`` (read ``.contents.value``)."""
+        import ctypes
+
+        return ctypes.pointer(ctypes.c_uint(value))
+
+    def _read_pixels(self, w, h, fmt, gltype, dtype):
+        import ctypes
+
+        out = np.empty((h, w), dtype)
+        self._gl("glPixelStorei", "ui")(0x0D05, 1)          # GL_PACK_ALIGNMENT
+        self._gl("glReadPixels", "iiiiuup")(0, 0, w, h, fmt, gltype,
+                                            out.ctypes.data_as(ctypes.c_void_p))
+        return out[::-1].copy()
+
+    _DEPTH_SYMBOLS = ("<", "<=", "1", "0", "==", ">", "!=", ">=")   # by softgl's depth codes
+    #: softgl's depth codes in GL's order (GL_NEVER + k)
+    _DEPTH_ORDER = (3, 0, 4, 1, 5, 6, 7, 2)
+
+    def _apply_state(self, fbo, rs):
+        from ..raster import state as S
+
+        ints, floats = rs.packed()
+        ctx = self.ctx
+        if ints[S.S_BLEND]:
+            ctx.enable(ctx.BLEND)
+            ctx.blend_func = ints[S.S_SRC_RGB:S.S_DST_ALPHA + 1]
+            ctx.blend_equation = (ints[S.S_EQ_RGB], ints[S.S_EQ_ALPHA])
+        else:
+            ctx.disable(ctx.BLEND)
+        self._gl("glBlendColor", "ffff")(*floats[S.F_COLOR:S.F_COLOR + 4])
+        fbo.color_mask = tuple(bool(ints[S.S_MASK] >> k & 1) for k in range(4))
+        if ints[S.S_DEPTH_TEST]:
+            ctx.enable(ctx.DEPTH_TEST)
+            ctx.depth_func = self._DEPTH_SYMBOLS[ints[S.S_DEPTH_FUNC]]
+        else:
+            ctx.disable(ctx.DEPTH_TEST)
+        fbo.depth_mask = bool(ints[S.S_DEPTH_WRITE])
+        if rs.cull is None:
+            ctx.disable(ctx.CULL_FACE)
+        else:
+            ctx.enable(ctx.CULL_FACE)
+            ctx.cull_face = rs.cull
+        ctx.front_face = rs.front_face
+        ctx.polygon_offset = tuple(floats[S.F_OFFSET_FACTOR:S.F_OFFSET_UNITS + 1])
+        ctx.scissor = rs.scissor
+        fbo.use()              # moderngl applies a framebuffer's masks when it is bound
+        stencil_test = 0x0B90
+        if ints[S.S_STENCIL]:
+            ctx.enable_direct(stencil_test)
+        else:
+            ctx.disable_direct(stencil_test)
+        # the stencil operations' codes are GL's enum values
+        for face, base in ((0x0404, S.S_STENCIL_FRONT), (0x0405, S.S_STENCIL_BACK)):
+            f = ints[base:base + 7]
+            self._gl("glStencilFuncSeparate", "uuiu")(
+                face, 0x0200 + self._DEPTH_ORDER.index(f[S.SF_FUNC]), f[S.SF_REF],
+                f[S.SF_VALUE_MASK])
+            self._gl("glStencilOpSeparate", "uuuu")(face, f[S.SF_SFAIL], f[S.SF_DPFAIL],
+                                                    f[S.SF_DPPASS])
+            self._gl("glStencilMaskSeparate", "uu")(face, f[S.SF_WRITE_MASK])
+
+    _GL_FUNCTIONS = {}
+
+    @classmethod
+    def _gl(cls, name, args):
+        """A GL entry point moderngl does not wrap, from EGL (``args``: one letter per
+        parameter, ``f`` float, ``d`` double, ``i`` int, ``u`` unsigned, ``p`` pointer)."""
+        import ctypes
+
+        fn = cls._GL_FUNCTIONS.get(name)
+        if fn is None:
+            egl = ctypes.CDLL("libEGL.so.1")
+            egl.eglGetProcAddress.restype = ctypes.c_void_p
+            egl.eglGetProcAddress.argtypes = [ctypes.c_char_p]
+            types = {"f": ctypes.c_float, "d": ctypes.c_double, "i": ctypes.c_int,
+                     "u": ctypes.c_uint, "p": ctypes.c_void_p}
+            address = egl.eglGetProcAddress(name.encode())
+            if not address:
+                raise GLUnavailable(f"no {name} in this GL")
+            fn = ctypes.CFUNCTYPE(None, *(types[a] for a in args))(address)
+            cls._GL_FUNCTIONS[name] = fn
+        return fn
+
     def time_mesh(self, vertex_src, fragment_src, size, attributes, indices=None, *,
                   repeats=5, depth_test=True, uniforms=None, vertices=None):
         """Best wall time in seconds of clear + draw + glFinish, resources made once.

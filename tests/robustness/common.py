@@ -24,6 +24,7 @@ GUARD_ROWS = 2
 TID_SENTINEL = np.int32(-7777)
 DEPTH_SENTINEL = np.float32(-3.0)
 COLOR_SENTINEL = np.float32(-5.0)
+STENCIL_SENTINEL = np.uint8(0xA5)
 
 
 @njit
@@ -59,7 +60,7 @@ def guarded_vis(width, height):
     return vis, (tid_outer, depth_outer)
 
 
-def guarded_fb(width, height, depth=True, clear=0.0):
+def guarded_fb(width, height, depth=True, clear=0.0, stencil=False):
     """A Framebuffer whose attachments are views into guarded arrays; returns (fb, guards)."""
     fb = Framebuffer(width, height, depth=depth)
     color_outer, fb.color = _guarded((height, width, 4), np.float32, clear, COLOR_SENTINEL)
@@ -67,6 +68,9 @@ def guarded_fb(width, height, depth=True, clear=0.0):
     if depth:
         depth_outer, fb.depth = _guarded((height, width), np.float32, 1.0, DEPTH_SENTINEL)
         guards.append(depth_outer)
+    if stencil:
+        stencil_outer, fb.stencil = _guarded((height, width), np.uint8, 0, STENCIL_SENTINEL)
+        guards.append(stencil_outer)
     return fb, tuple(guards)
 
 

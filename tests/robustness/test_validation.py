@@ -207,6 +207,19 @@ def _color(**flags):
     return a
 
 
+def test_bad_stencil_attachments():
+    for bad in (np.zeros((H, W), np.int32), np.zeros((H, W + 1), np.uint8),
+                np.zeros((H, W), np.uint8).tolist(), np.zeros((H, 2 * W), np.uint8)[:, ::2]):
+        t = _Target(_color(), None)
+        t.stencil = bad
+        rejected(lambda: draw(t, POS, None, IDX, first_varying), "stencil attachment")
+        rejected(lambda: shade_fullscreen(t, first_varying), "stencil attachment")
+    fb = Framebuffer(W, H, stencil=True)
+    for bad in (1.5, True, "0"):
+        with pytest.raises(ValueError, match="clear stencil"):
+            fb.clear(stencil=bad)
+
+
 @pytest.mark.parametrize("target, match", [
     (None, "target must be"), (np.zeros((H, W, 3), np.float32), "target must be"),
     (np.zeros((H, W, 4)), "target must be"), (np.zeros((H, W, 4), np.float32)[:, ::2], "target must be"),
@@ -243,14 +256,85 @@ def test_bad_draw_targets(target, match):
     (dict(fragment=3), "fragment must be a Numba-compiled function"),
     (dict(fragment=print), "fragment must be a Numba-compiled function"),
     (dict(blend="multiply"), "blend"),
-    (dict(depth_func="never"), "depth_func"),
+    (dict(depth_func="sometimes"), "depth_func"),
+    (dict(depth_func=[1]), "depth_func"),
+    (dict(depth_func=0x0208), "depth_func"),
+    (dict(blend=("src_alpha",)), "blend must be"),
+    (dict(blend=("src_alpha", "one", "zero")), "blend must be"),
+    (dict(blend=("src_alpha", "bogus")), "blend factor must be one of"),
+    (dict(blend=("src_alpha", 0x9999)), "blend factor must be one of"),
+    (dict(blend=(True, "one")), "GL name or enum"),
+    (dict(blend=("src1_color", "one")), "dual-source"),
+    (dict(blend=(0x88FA, "one")), "dual-source"),
+    (dict(blend=3), "blend must be"),
+    (dict(blend_equation="multiply"), "blend_equation"),
+    (dict(blend_equation=("add", "max", "min")), "blend_equation"),
+    (dict(blend_equation=[["add"]]), "blend_equation"),
+    (dict(blend_color=(1.0, 2.0, 3.0)), "blend_color"),
+    (dict(blend_color=(0.0, 0.0, np.nan, 0.0)), "blend_color"),
+    (dict(blend_color="red"), "blend_color"),
+    (dict(color_mask=(True, True, True)), "color_mask"),
+    (dict(color_mask=(1, 2, 0, 0)), "color_mask"),
+    (dict(color_mask=True), "color_mask"),
+    (dict(cull="sides"), "cull"),
+    (dict(cull=["back"]), "cull"),
+    (dict(front_face="left"), "front_face"),
+    (dict(polygon_offset=(1.0,)), "polygon_offset"),
+    (dict(polygon_offset=(np.inf, 0.0)), "polygon_offset"),
+    (dict(polygon_offset=(True, 0.0)), "polygon_offset"),
+    (dict(depth_write="yes"), "depth_write"),
+    (dict(depth_test=2), "depth_test"),
+    (dict(cull_back=3), "cull_back"),
+    (dict(cull="front", cull_back=True), "not both"),
+    (dict(state="fast"), "state must be a RenderState"),
+    (dict(stencil=3), "stencil must be None, a StencilFace"),
+    (dict(stencil={"funk": "less"}), "stencil: .*funk"),
+    (dict(stencil={"func": "sometimes"}), "depth_func must be one of"),
+    (dict(stencil={"ref": 1.5}), "stencil ref must be a whole number"),
+    (dict(stencil={"ref": True}), "stencil ref must be a whole number"),
+    (dict(stencil={"value_mask": "ff"}), "stencil value_mask"),
+    (dict(stencil={"write_mask": None}), "stencil write_mask"),
+    (dict(stencil={"sfail": "explode"}), "stencil sfail must be one of"),
+    (dict(stencil={"dpfail": 0x1234}), "stencil dpfail must be one of"),
+    (dict(stencil={"dppass": ["keep"]}), "stencil dppass must be one of"),
+    (dict(stencil_back={"func": "less"}), "stencil_back needs stencil="),
+    (dict(mode="lines"), "mode must be one of"),
+    (dict(mode=None), "mode must be one of"),
+    (dict(point_size=2.0), "point_size is for mode='points'"),
+    (dict(mode="points", point_size=np.nan), "point_size must be"),
+    (dict(mode="points", point_size=[1.0, 2.0]), "point_size must be"),
+    (dict(mode="points", point_size="big"), "point_size must be"),
+    (dict(mode="points", point_size=np.full(N, np.inf)), "point_size must be"),
 ])
 def test_bad_draw_arguments(kw, match):
     t = Targets()
     args = dict(varyings=VARY, fragment=first_varying)
     args.update({k: v for k, v in kw.items() if k in args})
     opts = {k: v for k, v in kw.items() if k not in args}
-    rejected(lambda: draw(t.fb, POS, args["varyings"], IDX, args["fragment"], (), **opts), match)
+    idx = None if opts.get("mode") == "points" else IDX
+    rejected(lambda: draw(t.fb, POS, args["varyings"], idx, args["fragment"], (), **opts), match)
+    t.untouched()
+
+
+@pytest.mark.parametrize("indices, match", [
+    (np.zeros((2, 3), np.int32), "1-D array"), (np.arange(5), "int32"),
+    (np.arange(5, dtype=np.float32), "int32"), (np.array([0, 1, 9], np.int32), r"in \[0, 6\)"),
+    (np.array([0, -1, 2], np.int32), r"in \[0, 6\)"),
+])
+@pytest.mark.parametrize("mode", ["triangle_strip", "triangle_fan", "points"])
+def test_bad_strip_and_fan_indices(mode, indices, match):
+    t = Targets()
+    rejected(lambda: draw(t.fb, POS, VARY, indices, first_varying, (), mode=mode), match)
+    t.untouched()
+
+
+def test_unknown_state_options_are_a_type_error():
+    t = Targets()
+    with no_kernel_runs(), pytest.raises(TypeError, match="unknown render state option 'blending'"):
+        draw(t.fb, POS, VARY, IDX, first_varying, (), blending="alpha")
+    with no_kernel_runs(), pytest.raises(TypeError, match="unknown render state option"):
+        shade_fullscreen(t.fb, first_varying, cul="back")
+    rejected(lambda: shade_fullscreen(t.fb, first_varying, depth_func="greater"), "no geometry")
     t.untouched()
 
 
