@@ -42,13 +42,15 @@ _EXPORTS = {
     "shade_fullscreen": "softgl.raster",
     "RenderState": "softgl.raster",
     "StencilFace": "softgl.raster",
+    "load_mesh": "softgl.mesh",
+    "Mesh": "softgl.mesh",
     "animate": "softgl.animate",
     "show": "softgl.notebook",
     "compile_glsl": "softgl.compiler",
     "Program": "softgl.compiler",
 }
 _MODULES = ("glsl", "optics", "raster", "texture", "scenes", "shaders", "reference", "camera",
-            "compiler", "shadertoy")
+            "compiler", "shadertoy", "mesh")
 
 __all__ = sorted(_EXPORTS) + list(_MODULES)
 

@@ -19,7 +19,7 @@ def _run(args, cwd):
 
 
 @pytest.mark.parametrize("name, size", [("shadertoy", (480, 270)), ("textured_mesh", (400, 300)),
-                                        ("render_to_texture", (320, 240)),
+                                        ("render_to_texture", (320, 240)), ("mesh_file", (400, 300)),
                                         pytest.param("glsl_shader", (320, 180), marks=pytest.mark.gl)])
 def test_shader_examples_render(tmp_path, name, size):
     out = tmp_path / f"{name}.png"
