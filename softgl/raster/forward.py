@@ -749,7 +749,8 @@ def draw(framebuffer, pos_clip, varyings, indices, fragment, uniforms=(), *, mod
     ``blend``, ``blend_equation``, ``blend_color``, ``color_mask``,
     ``depth_test``, ``depth_func``, ``depth_write``, ``cull``
     (``cull_back=True`` is ``cull="back"``), ``front_face``,
-    ``polygon_offset`` and ``scissor`` (``(x, y, width, height)`` in window
+    ``polygon_offset``, ``depth_clamp``, ``stencil``, ``stencil_back`` and
+    ``scissor`` (``(x, y, width, height)`` in window
     pixels, y up: fragments outside it are neither shaded nor written).
     """
     rs = RenderState.of(state, options)
@@ -780,7 +781,7 @@ def draw(framebuffer, pos_clip, varyings, indices, fragment, uniforms=(), *, mod
     if points:
         sizes = point_size_array(1.0 if point_size is None else point_size, pos_clip.shape[0])
         pos_clip, varyings, indices = point_quads(pos_clip, varyings, vertices, sizes, width,
-                                                  height)
+                                                  height, rs.depth_clamp)
         # points are front faces, never culled, and take no polygon offset
         rs = dataclasses.replace(rs, cull=None, front_face="ccw", polygon_offset=None)
     st, cst = rs.packed()

@@ -19,7 +19,8 @@ or one per vertex) centred on its window position, and covers the pixels
 whose centres lie inside it, the left and bottom edges included, the
 right and top ones not (the triangles' fill rule: the square is drawn as
 two triangles in window space, so it is watertight).  As GL: a point
-whose vertex lies outside the clip volume is discarded whole (one inside
+whose vertex lies outside the clip volume (its near and far planes not
+counted with the depth clamp) is discarded whole (one inside
 it is drawn as far as the viewport goes); its depth is its vertex's;
 sizes below 1 draw as 1; points are front faces, never culled, and take
 no polygon offset.  The fragment function's ``v`` holds the vertex's
@@ -83,19 +84,20 @@ def point_size_array(point_size, vertex_count):
     return np.maximum(sizes, 1.0)
 
 
-def point_quads(pos_clip, varyings, vertices, sizes, width, height):
+def point_quads(pos_clip, varyings, vertices, sizes, width, height, depth_clamp=False):
     """Points as window-space squares of two counter-clockwise triangles each.
 
     Returns ``(pos, varyings, indices)``: clip positions with w = 1 of the
     squares' corners, the points' varyings with ``gl_PointCoord`` after
     them, and (2 P, 3) int32 triangles, for the points whose vertex lies
-    inside the clip volume.
+    inside the clip volume (with ``depth_clamp``, GL's, without its near and
+    far planes).
     """
     p = pos_clip[vertices].astype(np.float32)
     x, y, z, w = p[:, 0], p[:, 1], p[:, 2], p[:, 3]
     with np.errstate(all="ignore"):
         inside = np.isfinite(p).all(axis=1) & (w > 0) & (np.abs(x) <= w) & (np.abs(y) <= w) \
-            & (np.abs(z) <= w)
+            & ((np.abs(z) <= w) | bool(depth_clamp))
         rw = np.float32(1.0) / w
         ndc = np.stack([x * rw, y * rw, z * rw], 1)[inside]       # as the setup divides
     keep = vertices[inside]

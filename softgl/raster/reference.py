@@ -52,9 +52,10 @@ _PLANES = (lambda v: v[3] - v[0], lambda v: v[0] + v[3], lambda v: v[3] - v[1],
            lambda v: v[1] + v[3], lambda v: v[2] + v[3], lambda v: v[3] - v[2])
 
 
-def _outside(v):
-    """Set of planes the float32 vertex v is outside of."""
-    return {k for k, dist in enumerate(_PLANES) if dist(v) < 0}
+def _outside(v, depth_clamp=False):
+    """Set of planes the float32 vertex v is outside of (not near and far with GL's
+    depth clamp)."""
+    return {k for k, dist in enumerate(_PLANES) if dist(v) < 0 and not (depth_clamp and k >= 4)}
 
 
 def clip_triangle(vs, planes):
@@ -81,7 +82,7 @@ def clip_triangle(vs, planes):
     return poly
 
 
-def _fixed(v, width, height, fused):
+def _fixed(v, width, height, fused, depth_clamp=False):
     """(ok, xf, yf, x, y, z_win) of one clip vertex; not ok if it cannot be projected.
 
     ``xf, yf`` fixed point, ``x, y`` the float window position relative to
@@ -90,6 +91,9 @@ def _fixed(v, width, height, fused):
     if not (v[3] > 0):
         return False, 0, 0, 0.0, 0.0, 0.0
     xw, yw, zw = _project(*v, width, height, fused)
+    if depth_clamp:       # as setup.clamp_depth_value
+        limit = _F32(2.0 ** 40)
+        zw = zw if np.isnan(zw) else min(max(zw, -limit), limit)
     if not (np.isfinite(xw) and np.isfinite(yw) and np.isfinite(zw)):
         return False, 0, 0, 0.0, 0.0, 0.0
     # Clipping leaves every vertex in the viewport; float rounding of huge
@@ -103,19 +107,20 @@ def screen_pieces(pos_clip, indices, width, height, cull_back=False):
     """Clip, project, snap and cull: a list of (t, [(xf, yf, x, y, z_win)] * 3) pieces.
 
     ``cull_back``: True (or 1) drops clockwise pieces, 2 counter-clockwise
-    ones, 3 both (the setup's culling bits)."""
+    ones, 3 both; bit 4 is GL's depth clamp (the setup's culling bits)."""
+    clamp = (int(cull_back) & 4) != 0
     pieces = []
     for t, tri in enumerate(np.asarray(indices)):
         vs = [tuple(_F32(c) for c in pos_clip[i]) for i in tri]
         if not all(np.isfinite(c) for v in vs for c in v):
             continue
-        outs = [_outside(v) for v in vs]
+        outs = [_outside(v, clamp) for v in vs]
         if outs[0] & outs[1] & outs[2]:
             continue                    # all outside one plane
         if not (outs[0] | outs[1] | outs[2]) and all(v[3] > 0 for v in vs):
-            polygon = [_fixed(v, width, height, True) for v in vs]
+            polygon = [_fixed(v, width, height, True, clamp) for v in vs]
         else:
-            polygon = [_fixed(v, width, height, orig is not None)
+            polygon = [_fixed(v, width, height, orig is not None, clamp)
                        for v, orig in clip_triangle(vs, outs[0] | outs[1] | outs[2])]
         if not polygon or not polygon[0][0]:
             continue

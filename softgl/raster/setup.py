@@ -44,7 +44,8 @@ Stages, per vertex and then per triangle:
    area (exact integer arithmetic); positive is counter-clockwise in GL
    window coordinates (y up); zero area is dropped, and ``cull`` bit 0
    drops negative areas, bit 1 positive ones (which is the front face is
-   :class:`softgl.raster.state.RenderState`'s ``front_face``).
+   :class:`softgl.raster.state.RenderState`'s ``front_face``); bit 2 is
+   GL's depth clamp, which takes the near and far planes out of steps 1-3.
 5. **Edge equations** of the counter-clockwise piece, in fixed point::
 
        E(px, py) = A px + B py + C,   A = -256 dy,  B = 256 dx,
@@ -158,11 +159,39 @@ def outcode(x, y, z, w):
     return c
 
 
+#: With GL's depth clamp, window depths are held within this bound before
+#: interpolation (a vertex within 2**-40 of the eye plane), so every depth
+#: plane and per-pixel ramp stays finite; the fragments' depths are then
+#: clamped to [0, 1] as always.
+DEPTH_CLAMP_LIMIT = np.float32(2.0 ** 40)
+#: The culling code's bit for GL's depth clamp (RenderState.cull_bits).
+CULL_DEPTH_CLAMP = 4
+
+
+@exact_kernel
+def without_depth_planes(c, w):
+    """An outcode with the near and far planes taken out (GL_DEPTH_CLAMP): the clipper
+    still takes the four side planes, and a vertex with w <= 0 still needs it."""
+    if (c & OUT_BAD) != 0:
+        return c
+    c &= ~(OUT_NEAR | OUT_FAR | OUT_CLIP)
+    if c != 0 or not (w > 0):
+        c |= OUT_CLIP
+    return c
+
+
+@exact_kernel
+def clamp_depth_value(z):
+    """A float32 window depth held within +-DEPTH_CLAMP_LIMIT (NaN stays NaN)."""
+    return min(max(z, -DEPTH_CLAMP_LIMIT), DEPTH_CLAMP_LIMIT)
+
+
 @exact_kernel(parallel=True)
-def _project_vertices(pos, width, height, code, fix, win):
+def _project_vertices(pos, width, height, code, fix, win, depth_clamp):
     """Per vertex: outcode, and for projectable vertices the snapped position (``fix``)
     and the float window position relative to the centre of pixel 0 and depth
-    (``win``: x_win - 0.5, y_win - 0.5, z_win)."""
+    (``win``: x_win - 0.5, y_win - 0.5, z_win).  ``depth_clamp``: GL's depth
+    clamp (no near and far clipping)."""
     half_w = np.float32(0.5 * width)
     half_h = np.float32(0.5 * height)
     for i in prange(pos.shape[0]):
@@ -171,9 +200,13 @@ def _project_vertices(pos, width, height, code, fix, win):
         z = pos[i, 2]
         w = pos[i, 3]
         c = outcode(x, y, z, w)
+        if depth_clamp:
+            c = without_depth_planes(c, w)
         code[i] = c
         if (c & OUT_CLIP) == 0:
             xw, yw, zw = viewport(x, y, z, w, half_w, half_h)
+            if depth_clamp:
+                zw = clamp_depth_value(zw)
             fix[i, 0] = snap(xw)
             fix[i, 1] = snap(yw)
             win[i, 0] = np.float64(xw) - 0.5
@@ -349,7 +382,7 @@ def clip_polygon(planes, poly, orig, tmp, tmp_orig):
 
 
 @exact_kernel
-def _clipped_vertex(poly, orig, i, code, fix, win, half_w, half_h):
+def _clipped_vertex(poly, orig, i, code, fix, win, half_w, half_h, depth_clamp):
     """(ok, (xf, yf, x, y, z)) of polygon vertex i (see :func:`_emit_piece`)."""
     o = orig[i]
     bad = (np.int64(0), np.int64(0), 0.0, 0.0, 0.0)
@@ -363,6 +396,8 @@ def _clipped_vertex(poly, orig, i, code, fix, win, half_w, half_h):
     if not (w > 0):
         return False, bad
     xw, yw, zw = viewport_unfused(poly[i, 0], poly[i, 1], poly[i, 2], w, half_w, half_h)
+    if depth_clamp:
+        zw = clamp_depth_value(zw)
     if not (np.isfinite(xw) and np.isfinite(yw) and np.isfinite(zw)):
         return False, bad
     # A vertex the clipper made lies on the viewport's boundary in exact
@@ -415,13 +450,14 @@ def _clipped_pieces(t, pos, indices, code, fix, win, width, height, cull, base,
         return 0
     half_w = np.float32(0.5 * width)
     half_h = np.float32(0.5 * height)
-    oka, va = _clipped_vertex(poly, orig, 0, code, fix, win, half_w, half_h)
+    dc = (cull & CULL_DEPTH_CLAMP) != 0
+    oka, va = _clipped_vertex(poly, orig, 0, code, fix, win, half_w, half_h, dc)
     if not oka:
         return 0
     count = 0
-    okb, vb = _clipped_vertex(poly, orig, 1, code, fix, win, half_w, half_h)
+    okb, vb = _clipped_vertex(poly, orig, 1, code, fix, win, half_w, half_h, dc)
     for k in range(2, n):
-        okc, vc = _clipped_vertex(poly, orig, k, code, fix, win, half_w, half_h)
+        okc, vc = _clipped_vertex(poly, orig, k, code, fix, win, half_w, half_h, dc)
         if okb and okc:
             count += _emit_piece(va, vb, vc, cull, width, height, base + count, t,
                                  edges, bbox, zplane, ids, ccw)

@@ -3,7 +3,8 @@
 :class:`RenderState` holds what GL 3.3 sets with ``glBlendFuncSeparate``,
 ``glBlendEquationSeparate``, ``glBlendColor``, ``glColorMask``,
 ``glDepthFunc``, ``glDepthMask``, ``glCullFace``, ``glFrontFace``,
-``glPolygonOffset`` and ``glScissor``, under the names moderngl gives them,
+``glPolygonOffset``, ``GL_DEPTH_CLAMP`` and ``glScissor``, under the names
+moderngl gives them,
 with ``glStencilFuncSeparate``, ``glStencilOpSeparate`` and
 ``glStencilMaskSeparate`` as :class:`StencilFace` records.
 A draw takes one (``state=``) or the same names as keyword arguments, or
@@ -41,6 +42,9 @@ What is softgl's own (GL leaves it to the implementation or the format):
   float64, then rounded), so ``units=-1`` moves a depth in that binade by
   exactly one step; the result is clamped to [0, 1], as every depth is.
   A draw with a polygon offset does without the per-tile early depth test.
+* With ``depth_clamp`` a vertex's window depth is held within +-2**40
+  before interpolation (only a vertex within 2**-40 of the eye plane gets
+  there), so depth planes stay finite; GL interpolates the unclamped value.
 * Dual-source blend factors (``src1_color`` ...) need a second fragment
   output, which a fragment function does not have: refused.
 """
@@ -353,6 +357,8 @@ class RenderState:
       ``front_face``: ``"ccw"`` (default) or ``"cw"``, in window
       coordinates (y up);
     * ``polygon_offset``: None or ``(factor, units)``;
+    * ``depth_clamp``: GL_DEPTH_CLAMP: no clipping at the near and far
+      planes, each fragment's depth clamped to [0, 1] instead;
     * ``scissor``: None or ``(x, y, width, height)`` in window pixels, y up;
     * ``stencil``: None (the stencil test off) or a :class:`StencilFace`
       (or a dict of its fields) for both faces, or for front faces when
@@ -370,6 +376,7 @@ class RenderState:
     cull: str | None = None
     front_face: str = "ccw"
     polygon_offset: tuple | None = None
+    depth_clamp: bool = False
     scissor: tuple | None = None
     stencil: StencilFace | None = None
     stencil_back: StencilFace | None = None
@@ -431,16 +438,18 @@ class RenderState:
         return ints + (write_kind(ints),), color + offset
 
     def cull_bits(self):
-        """The setup's culling code: bit 0 drops clockwise triangles, bit 1 counter-clockwise ones."""
+        """The setup's culling code: bit 0 drops clockwise triangles, bit 1 counter-clockwise
+        ones, bit 2 is the depth clamp."""
         if self.cull is not None and self.cull not in CULL_MODES:
             raise ValueError(f"cull must be None or one of {list(CULL_MODES)}, got {self.cull!r}")
         if self.front_face not in FRONT_FACES:
             raise ValueError(f"front_face must be one of {list(FRONT_FACES)}, got "
                              f"{self.front_face!r}")
+        clamp = 4 if _flag(self.depth_clamp, "depth_clamp") else 0     # setup.CULL_DEPTH_CLAMP
         if self.cull is None:
-            return 0
+            return clamp
         back, front = (1, 2) if self.front_face == "ccw" else (2, 1)
-        return {"back": back, "front": front, "front_and_back": 3}[self.cull]
+        return clamp | {"back": back, "front": front, "front_and_back": 3}[self.cull]
 
 
 #: The state a draw has when nothing is set (GL's defaults, with the depth test on).

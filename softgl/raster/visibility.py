@@ -132,8 +132,9 @@ def _prepare(pos_clip, indices, width, height, cull, tile=config.TILE_SIZE, work
     """Setup and binning shared by every drawing path: returns :data:`Pieces`.
 
     ``cull``: bit 0 drops clockwise triangles (in window coordinates, y up),
-    bit 1 counter-clockwise ones (:meth:`softgl.raster.state.RenderState.cull_bits`);
-    ``True`` is 1, back faces with counter-clockwise fronts.
+    bit 1 counter-clockwise ones, bit 2 GL's depth clamp
+    (:meth:`softgl.raster.state.RenderState.cull_bits`); ``True`` is 1, back
+    faces with counter-clockwise fronts.
 
     ``work``: a dict of reusable arrays (:func:`softgl.buffers.work_array`), or None.
     """
@@ -143,7 +144,7 @@ def _prepare(pos_clip, indices, width, height, cull, tile=config.TILE_SIZE, work
     fix = work_array(work, "fix", (n, 2), np.int64)
     win = work_array(work, "win", (n, 3), np.float64)
     if n:
-        _project_vertices(pos_clip, width, height, code, fix, win)
+        _project_vertices(pos_clip, width, height, code, fix, win, (int(cull) & 4) != 0)
     # Pass 1: every unclipped triangle writes its piece into slot t.  Pass 2:
     # clipped triangles (rare) get MAX_PIECES slots each after the first T.
     status = work_array(work, "status", (t,), np.int8)

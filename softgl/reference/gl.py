@@ -441,6 +441,7 @@ class GLReference:
         ctx.polygon_offset = tuple(floats[S.F_OFFSET_FACTOR:S.F_OFFSET_UNITS + 1])
         ctx.scissor = rs.scissor
         fbo.use()              # moderngl applies a framebuffer's masks when it is bound
+        (ctx.enable_direct if rs.depth_clamp else ctx.disable_direct)(0x864F)   # DEPTH_CLAMP
         stencil_test = 0x0B90
         if ints[S.S_STENCIL]:
             ctx.enable_direct(stencil_test)

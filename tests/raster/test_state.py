@@ -398,3 +398,24 @@ def column_color(x, y, uniforms):
     c = int(x)
     s = uniforms[0]
     return (s[c, 0], s[c, 1], s[c, 2], s[c, 3])
+
+
+@pytest.mark.gl
+@pytest.mark.parametrize("clamp", [False, True])
+def test_depth_clamp_matches_llvmpipe(gl, clamp):
+    # triangles whose vertices lie before the near and beyond the far plane:
+    # clipped there without the clamp, drawn with their depth held at 0 and 1 with it
+    rng = np.random.default_rng(70)
+    n = 10
+    win = rng.uniform([-4, -4], [W + 4, H + 4], (3 * n, 2))
+    z = rng.uniform(-1.8, 1.8, 3 * n)
+    pos = window_to_clip(win, z=z, w=rng.uniform(0.5, 2.0, 3 * n))
+    color = np.repeat(rng.uniform(0.0, 1.0, (n, 4)), 3, axis=0).astype(np.float32)
+    state = RenderState(depth_clamp=clamp, depth_func="lequal")
+    mine, depth, ref, ref_depth = both(gl, [(pos, soup(n), color, state)])
+    assert_same(mine, ref, f"depth clamp {clamp}")
+    assert_same(depth, ref_depth, f"depth clamp {clamp}: depth", atol=1e-6)
+    plain, _, _, _ = both(gl, [(pos, soup(n), color, RenderState(depth_func="lequal"))])
+    assert (mine != plain).any() == clamp
+    if clamp:
+        assert (depth == 0).any() and ((depth == 1) & (mine != np.float32(CLEAR)).any(axis=2)).any()

@@ -3,14 +3,15 @@
 Every example draws into a guarded framebuffer already holding colours and
 depths, with a random RenderState (every blend factor and equation, blend
 colours up to 1e30, colour masks, GL's eight depth functions, culling
-modes, both windings, polygon offsets up to 1e30 in either direction,
+modes, both windings, polygon offsets up to 1e30 in either direction, the
+depth clamp,
 stencil state for one or both faces with references and masks far outside
 8 bits) and must: not crash, write nothing outside the buffers, keep every
 depth in [0, 1] and never NaN, leave masked channels, (without depth
 writes) the depth buffer and the stencil bits outside the write masks
-untouched.  Culling is checked exactly against the
-reference rasterizer's coverage count, and polygon offset against the same
-draw without it.
+untouched.  Culling and the depth clamp are checked exactly against
+the reference rasterizer's coverage count, and polygon offset against the
+same draw without it.
 """
 
 import numpy as np
@@ -58,6 +59,7 @@ BASE_STATES = st.builds(
     cull=st.sampled_from([None, *CULL_MODES]),
     front_face=st.sampled_from(FRONT_FACES),
     polygon_offset=st.one_of(st.none(), st.tuples(NUMBER, NUMBER)),
+    depth_clamp=st.booleans(),
 )
 STATES = st.builds(lambda base, stencil: RenderState.of(base, stencil), BASE_STATES, _stencils())
 
@@ -104,6 +106,7 @@ def _count(pos, idx, size, **kw):
 
 @given(meshes(), SMALL_SIZES)
 def test_culling_splits_the_triangles_by_winding(mesh, size):
+    # and the depth clamp's coverage (no near and far clipping) is the reference's
     pos, idx = mesh
     everything = _count(pos, idx, size)
     fronts = _count(pos, idx, size, cull="back")
@@ -112,9 +115,10 @@ def test_culling_splits_the_triangles_by_winding(mesh, size):
     np.testing.assert_array_equal(_count(pos, idx, size, cull="front", front_face="cw"), fronts)
     np.testing.assert_array_equal(_count(pos, idx, size, cull="back", front_face="cw"), backs)
     assert not _count(pos, idx, size, cull="front_and_back").any()
+    clamped = _count(pos, idx, size, depth_clamp=True)
     if reference_applies(pos, idx, *size):
         with np.errstate(over="ignore", invalid="ignore"):
-            for bits, image in ((1, fronts), (2, backs)):
+            for bits, image in ((1, fronts), (2, backs), (4, clamped)):
                 np.testing.assert_array_equal(image, coverage_count_ref(pos, idx, *size,
                                                                         cull_back=bits))
 

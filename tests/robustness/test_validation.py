@@ -298,6 +298,7 @@ def test_bad_draw_targets(target, match):
     (dict(stencil={"dpfail": 0x1234}), "stencil dpfail must be one of"),
     (dict(stencil={"dppass": ["keep"]}), "stencil dppass must be one of"),
     (dict(stencil_back={"func": "less"}), "stencil_back needs stencil="),
+    (dict(depth_clamp="on"), "depth_clamp"),
     (dict(mode="lines"), "mode must be one of"),
     (dict(mode=None), "mode must be one of"),
     (dict(point_size=2.0), "point_size is for mode='points'"),
