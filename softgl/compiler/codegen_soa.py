@@ -307,6 +307,7 @@ class SoACodeGen(CodeGen):
         lines += [f"    {name} = {raw}" for raw, name in self.uniform_loads.items()]
         lines += self._render(self.out)
         lines.append("    return 0")
+        self._shade_lines = lines
         return lines
 
     def _render(self, items):
@@ -1769,8 +1770,6 @@ class SoACodeGen(CodeGen):
         as ``shade_mesh`` does (the same float64 barycentrics, so the same
         inputs bit for bit).  A chunk with no such pixel is skipped.
         """
-        from .program import barycentric_lines, varying_stores
-
         L = self.L
         lines = ["@kernel",
                  "def soa_shade_mesh(r0, r1, width, height, tri_id, id_base, setup, indices, CW, "
@@ -1809,30 +1808,7 @@ class SoACodeGen(CodeGen):
                       "                if t < 0:",
                       "                    continue",
                       "                live += 1"]
-        lines += ["                xx = np.float64(x) + 0.5",
-                  "                yy = np.float64(height - r) - 0.5"]
-        lines += barycentric_lines("                ")
-        if self.fc_slot is not None:
-            s = self.fc_slot
-            lines += [f"                W[{s * L} + l] = np.float32(xx)",
-                      f"                W[{(s + 1) * L} + l] = np.float32(yy)",
-                      f"                W[{(s + 2) * L} + l] = np.float32(0.5 * (k0 * CZ[i0] + "
-                      "k1 * CZ[i1] + k2 * CZ[i2]) + 0.5)",
-                      f"                W[{(s + 3) * L} + l] = np.float32(ks)"]
-        if self.ff_slot is not None:
-            lines.append(f"                WI[{self.ff_slot * L} + l] = FRONT[t]")
-        k = 0
-        for name, slot in self.inputs.items():
-            if name.startswith("gl_"):
-                continue
-            dec = self.input_decorations.get(name, {})
-            flat = slot.type.flat()
-            var = self.gvars[self._output_vid(name, slot)]
-            mode = 1 if "Flat" in dec else 2 if "NoPerspective" in dec else 0
-            lines += varying_stores(flat, mode, k, "                ",
-                                    lambda n, v=var: f"W[{(v.base_f + n) * L} + l]",
-                                    lambda n, v=var: f"WI[{(v.base_i + n) * L} + l]")
-            k += 1
+        lines += self._mesh_lane_inputs("                ")
         if not self.uses_quads:
             lines += ["            if live == 0:",
                       "                continue"]
@@ -1845,6 +1821,121 @@ class SoACodeGen(CodeGen):
         lines += self._scatter_outputs()
         lines.append("    return 0")
         return "\n".join(lines) + "\n\n"
+
+    def _mesh_lane_inputs(self, pad):
+        """Lines giving lane ``l`` (pixel ``x``, row ``r`` of triangle ``t`` of a draw) its
+        inputs: gl_FragCoord, gl_FrontFacing and the varyings, interpolated as the scalar
+        backend's ``shade_mesh`` and ``forward_mesh`` do (the same float64 barycentrics)."""
+        from .program import barycentric_lines, varying_stores
+
+        L = self.L
+        lines = [f"{pad}xx = np.float64(x) + 0.5",
+                 f"{pad}yy = np.float64(height - r) - 0.5"]
+        lines += barycentric_lines(pad)
+        if self.fc_slot is not None:
+            s = self.fc_slot
+            lines += [f"{pad}W[{s * L} + l] = np.float32(xx)",
+                      f"{pad}W[{(s + 1) * L} + l] = np.float32(yy)",
+                      f"{pad}W[{(s + 2) * L} + l] = np.float32(0.5 * (k0 * CZ[i0] + "
+                      "k1 * CZ[i1] + k2 * CZ[i2]) + 0.5)",
+                      f"{pad}W[{(s + 3) * L} + l] = np.float32(ks)"]
+        if self.ff_slot is not None:
+            lines.append(f"{pad}WI[{self.ff_slot * L} + l] = FRONT[t]")
+        k = 0
+        for name, slot in self.inputs.items():
+            if name.startswith("gl_"):
+                continue
+            dec = self.input_decorations.get(name, {})
+            flat = slot.type.flat()
+            var = self.gvars[self._output_vid(name, slot)]
+            mode = 1 if "Flat" in dec else 2 if "NoPerspective" in dec else 0
+            lines += varying_stores(flat, mode, k, pad,
+                                    lambda n, v=var: f"W[{(v.base_f + n) * L} + l]",
+                                    lambda n, v=var: f"WI[{(v.base_i + n) * L} + l]")
+            k += 1
+        return lines
+
+    def forward_driver(self) -> str:
+        """``soa_forward_mesh``: ``forward_mesh`` (GL's fragment order, for ``discard``)
+        with the fragments shaded a chunk of lanes at a time.
+
+        The scalar backend's ``forward_mesh`` arguments and tile walk, early
+        depth test and triangle ids; the fragments of one piece that pass the
+        depth test gather into the lanes (any pixels: no quads) and are
+        shaded when the lanes are full or the piece ends, before the next
+        piece is tested, and the lanes that survive write their outputs,
+        depth and id.  One piece covers a pixel once, so shading its
+        fragments together is shading them in order.  Each lane's inputs are
+        ``forward_mesh``'s, bit for bit.  Not for a program that takes
+        derivatives (its lanes would need quads) or writes ``gl_FragDepth``
+        (tested after shading): those keep the scalar ``forward_mesh`` (an
+        empty string here).
+        """
+        if self.uses_quads or self.frag_depth is not None:
+            return ""
+        from .program import FORWARD_TAIL, forward_walk
+
+        L = self.L
+        # inlined into the tile loop: a call per chunk with its two dozen arrays cost
+        # more than the shading (their reference counts)
+        head = ['@kernel(inline="always")',
+                "def soa_forward_lanes(cnt, LX, LR, LZ, t, width, height, tri_id, depth, "
+                "depth_write, id_base, setup, indices, CW, CZ, FRONT, VARY, VCOL, U, UI, T, W, "
+                "WI, S2, SI2, out, budget):",
+                '    """Shade the cnt fragments of triangle t gathered in LX, LR, LZ; returns how '
+                'many survived (and were written)."""',
+                f"    n = RS.opaque({L})",
+                "    for l in range(n):",
+                f"        WI[{ALIVE * L} + l] = 1 if l < cnt else 0",
+                # every lane's inputs, without a branch, so the loop vectorises (the
+                # lanes past cnt hold an earlier chunk's pixels of this draw: harmless)
+                "    for l in range(n):",
+                "        x = LX[l]",
+                "        r = LR[l]"]
+        head += self._mesh_lane_inputs("        ")
+        head += ["    soa_shade_inline(n, W, WI, U, UI, S2, SI2, T, budget)",
+                 "    written = 0",
+                 "    for l in range(cnt):",
+                 f"        if WI[{ALIVE * L} + l] != 0:",
+                 "            x = LX[l]",
+                 "            r = LR[l]"]
+        head += self._scatter_outputs("            ")
+        head += ["            if depth_write:",
+                 "                depth[r, x] = LZ[l]",
+                 "            tri_id[r, x] = id_base + t",
+                 "            written += 1",
+                 "    return written", "", ""]
+        args = ("width, height, tri_id, depth, depth_write, id_base, setup, indices, CW, CZ, "
+                "FRONT, VARY, VCOL, U, UI, T, W, WI, S2, SI2, out, budget")
+        main = forward_walk("soa_forward_mesh", True, [
+            f"    W = np.zeros({max(self.nw, 1) * L}, np.float32)",
+            f"    WI = np.zeros({max(self.nwi, 1) * L}, np.int32)",
+            f"    S2 = np.zeros({max(self.uscr.nf, 1)}, np.float32)",
+            f"    SI2 = np.zeros({max(self.uscr.ni, 1)}, np.int32)",
+            f"    LX = np.zeros({L}, np.int64)",
+            f"    LR = np.full({L}, height - 1, np.int64)",
+            f"    LZ = np.zeros({L}, np.float32)",
+            "    cnt = 0"])
+        main += [
+            "                    LX[cnt] = c",
+            "                    LR[cnt] = r",
+            "                    LZ[cnt] = z",
+            "                    cnt += 1",
+            f"                    if cnt == {L}:",
+            f"                        written += soa_forward_lanes(cnt, LX, LR, LZ, t, {args})",
+            "                        cnt = 0",
+            "            if cnt > 0:",
+            f"                written += soa_forward_lanes(cnt, LX, LR, LZ, t, {args})",
+            "                cnt = 0",
+            *FORWARD_TAIL]
+        # The chunk kernel again, inlined here: a call per chunk, with its arrays'
+        # reference counts, cost the forward path as much as the shading (only this
+        # driver has the copy; it compiles on a forward draw's first call)
+        shade = ['@kernel(inline="always")',
+                 self._shade_lines[1].replace("def soa_shade(", "def soa_shade_inline(")]
+        shade += self._shade_lines[2:] + ["", ""]
+        return "\n".join(["from softgl.raster import tile as RT", ""] + shade + head + main) \
+            + "\n\n"
 
     def _chunk_loop_head(self):
         """The drivers' workspace and their loop over the chunks of quads of rows [r0, r1),
@@ -1866,13 +1957,13 @@ class SoACodeGen(CodeGen):
                 "                gy = 2 * p + ((l >> 1) & 1)",
                 "                r = height - 1 - gy"]
 
-    def _scatter_outputs(self):
+    def _scatter_outputs(self, pad="                    "):
         """Lines writing a lane's outputs to ``out[k, r, x]`` (vec4, missing components 0, 0, 0, 1)."""
         from .program import output_stores
 
         L = self.L
         var = {id(slot): self.gvars[self._output_vid(name, slot)] for _, name, slot in self.outputs}
-        return output_stores(self, "                    ", "r, x",
+        return output_stores(self, pad, "r, x",
                              lambda slot, j: f"W[{(var[id(slot)].base_f + j) * L} + l]",
                              lambda slot, j: f"WI[{(var[id(slot)].base_i + j) * L} + l]")
 

@@ -164,7 +164,8 @@ def _build(source, stage, filename, backend="scalar", precision="exact", variant
         soa = SoACodeGen(m, filename, precision=precision)
         text += "\n" + soa.generate() + soa.driver()
         if stage == "frag":
-            text += soa.mesh_driver() + f"SOA_QUADS = {bool(soa.uses_quads)}\n"
+            text += soa.mesh_driver() + soa.forward_driver() + \
+                f"SOA_QUADS = {bool(soa.uses_quads)}\n"
     path = _cache_root() / f"glsl_{digest}.py"
     with _lock:
         if not path.exists() or path.read_text() != text:
@@ -481,12 +482,40 @@ def _forward_driver(gen: CodeGen) -> str:
     """
     late = gen.frag_depth is not None
     early_z = not late
-    lines = ["from softgl.raster import tile as RT", "",
-             "@kernel",
-             "def forward_mesh(part, nparts, tile_start, tile_items, edges, bbox, zplane, ids, "
+    lines = ["from softgl.raster import tile as RT", ""]
+    lines += forward_walk("forward_mesh", early_z, [f"    SI[{BUDGET_SLOT}] = budget"],
+                          depth_test=not late)
+    lines += ["                    yy = np.float64(height - r) - 0.5",
+              "                    xx = np.float64(c) + 0.5"]
+    lines += _mesh_pixel(gen, "                    ",
+                         on_write=("if depth_write:", "    depth[r, c] = z",
+                                   "tri_id[r, c] = id_base + t", "written += 1"),
+                         late_depth=late)
+    lines += FORWARD_TAIL
+    return "\n".join(lines) + "\n\n"
+
+
+#: The end of a forward driver's piece: the tile's depth bound falls when the piece
+#: covered the tile and every fragment of it that passed the depth test was written.
+FORWARD_TAIL = ["            if early and depth_write and passed == written and "
+                "RT.covers_tile(mask, x0, x1, y0, y1, rect):",
+                "                zfar = min(zfar, zhi)",
+                "    return 0"]
+
+
+def forward_walk(name, early_z, setup_lines, depth_test=True):
+    """The head of a forward driver ``name`` (``forward_mesh``'s arguments): its tiles,
+    their early depth test, each piece's rows and, inside ``for c in range(lo, hi + 1):``,
+    the fragment's depth ``z`` and (with ``depth_test``) the test, ``passed`` counting
+    those that pass.  Shared by ``forward_mesh`` and the SoA backend's
+    ``soa_forward_mesh``; ``setup_lines`` run once, before the tiles.  The caller
+    appends the fragment's own lines at the column loop's depth (20 spaces), then
+    what ends a piece (:data:`FORWARD_TAIL` at the end)."""
+    lines = ["@kernel",
+             f"def {name}(part, nparts, tile_start, tile_items, edges, bbox, zplane, ids, "
              "tile, ntx, width, height, tri_id, depth, depth_func, depth_write, id_base, setup, "
              "indices, CW, CZ, FRONT, VARY, VCOL, U, UI, T, S, SI, out, budget):",
-             f"    SI[{BUDGET_SLOT}] = budget",
+             *setup_lines,
              "    ntiles = tile_start.shape[0] - 1",
              f"    early = {early_z} and depth_func == RT.DEPTH_LESS",
              "    zfar_bits = np.zeros(1, np.int32)",
@@ -510,34 +539,24 @@ def _forward_driver(gen: CodeGen) -> str:
              "            if mask < 0:",
              "                continue",
              "            passed = 0",
-             "            written = 0"]
-    lines += ["            t = ids[p]",
-              "            zc = zplane[p, 0]",
-              "            zx = zplane[p, 1]",
-              "            zy = zplane[p, 2]",
-              "            zx32 = np.float32(zx)",
-              "            walk = RT.row_walk(edges, p, mask, y0)",
-              "            for py in range(y0, y1 + 1):",
-              "                lo, hi, walk = RT.walk_row(walk, x0, x1)",
-              "                r = height - 1 - py",
-              "                zb = RT.row_depth_base(zc, zx, zy, py, c_lo)",
-              "                yy = np.float64(height - r) - 0.5",
-              "                for c in range(lo, hi + 1):"]
-    if not late:
+             "            written = 0",
+             "            t = ids[p]",
+             "            zc = zplane[p, 0]",
+             "            zx = zplane[p, 1]",
+             "            zy = zplane[p, 2]",
+             "            zx32 = np.float32(zx)",
+             "            walk = RT.row_walk(edges, p, mask, y0)",
+             "            for py in range(y0, y1 + 1):",
+             "                lo, hi, walk = RT.walk_row(walk, x0, x1)",
+             "                r = height - 1 - py",
+             "                zb = RT.row_depth_base(zc, zx, zy, py, c_lo)",
+             "                for c in range(lo, hi + 1):"]
+    if depth_test:
         lines += ["                    z = RT.piece_depth(zb, zx32, c - c_lo)",
                   "                    if not RT.depth_passes(z, depth[r, c], depth_func):",
                   "                        continue",
                   "                    passed += 1"]
-    lines.append("                    xx = np.float64(c) + 0.5")
-    lines += _mesh_pixel(gen, "                    ",
-                         on_write=("if depth_write:", "    depth[r, c] = z",
-                                   "tri_id[r, c] = id_base + t", "written += 1"),
-                         late_depth=late)
-    lines += ["            if early and depth_write and passed == written and "
-              "RT.covers_tile(mask, x0, x1, y0, y1, rect):",
-              "                zfar = min(zfar, zhi)",
-              "    return 0"]
-    return "\n".join(lines) + "\n\n"
+    return lines
 
 
 def _global_inits(gen: CodeGen):
@@ -922,7 +941,8 @@ class Program:
         if not pieces.count:
             return
         func = DEPTH_LESS if depth_test else DEPTH_ALWAYS
-        run = self.module.forward_mesh
+        # the SoA backend's lanes where it has them (not with derivatives or gl_FragDepth)
+        run = getattr(self.module, "soa_forward_mesh", None) or self.module.forward_mesh
         nparts = max(1, nthreads)
 
         def part(k):

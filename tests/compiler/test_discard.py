@@ -264,3 +264,23 @@ def test_gl_frag_depth_on_a_mesh_matches_llvmpipe(gl):
                         IMPOSTOR_VERT).draw((96, 72), attrs, idx,
                                             uniforms={"u_proj": proj.T.reshape(-1)})
     assert (np.abs(flat - ref).max(-1) > 1e-3).mean() > 0.02
+
+
+@pytest.mark.parametrize("depth_test", [True, False])
+def test_the_soa_forward_lanes_give_the_scalar_forward_bits(depth_test):
+    # the SoA backend shades a discarding program's fragments a chunk of lanes at a
+    # time (soa_forward_mesh); each lane must be the scalar forward_mesh's fragment
+    soa = compile_glsl(FRAG, VERT, backend="soa")
+    scalar = compile_glsl(FRAG, VERT, backend="scalar")
+    assert hasattr(soa.module, "soa_forward_mesh") and not hasattr(scalar.module,
+                                                                   "soa_forward_mesh")
+    pos, uv, idx = sheets()
+    u = {"u_mvp": mvp().T.reshape(-1), "u_holes": 5.0}
+    attrs = {"a_pos": pos, "a_uv": uv}
+    for size in ((96, 72), (37, 29)):
+        a = soa.draw(size, attrs, idx, uniforms=u, depth_test=depth_test)
+        b = scalar.draw(size, attrs, idx, uniforms=u, depth_test=depth_test)
+        assert (a[..., 3] > 0).mean() > 0.3
+        np.testing.assert_array_equal(a.view(np.uint32), b.view(np.uint32))
+        one = soa.draw(size, attrs, idx, uniforms=u, depth_test=depth_test, threads=1)
+        np.testing.assert_array_equal(one, a)
