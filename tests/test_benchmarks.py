@@ -40,3 +40,12 @@ def test_bench_discard_runs_and_hidden_leaves_leave_the_wall():
             if line.startswith(("hidden", "in front")) and "image" not in line]
     assert len(rows) == 2 and all(float(r[-1]) > 0 for r in rows), out
     assert "hidden leaves leave the wall's image: yes" in out, out
+
+
+def test_bench_lines_runs_every_case():
+    out = subprocess.run([sys.executable, str(ROOT / "benchmarks" / "bench_lines.py"),
+                          "--size", "96x54", "--repeat", "1", "--no-gl"],
+                         capture_output=True, text=True, check=True, cwd=ROOT).stdout
+    rows = [line.split() for line in out.splitlines()
+            if line.startswith(("wireframe", "scatter"))]
+    assert len(rows) == 3 and all(float(r[-1]) > 0 for r in rows), out

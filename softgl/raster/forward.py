@@ -96,6 +96,7 @@ import numpy as np
 from .. import config
 from .._jit import exact_kernel, kernel, shader_kernel, user_call_kernel
 from .interp import barycentrics, triangle_setup
+from .lines import LINE_MODES, line_pieces, line_width_value, segments
 from .primitives import assemble, point_quads, point_size_array, vertex_list
 from .state import (
     CONSTANT_ALPHA, CONSTANT_COLOR, DECR, DST_ALPHA, DST_COLOR, FUNC_ADD, FUNC_SUBTRACT, F_COLOR,
@@ -729,7 +730,7 @@ def _check_returns_rgba(fragment, argtypes, what):
 
 
 def draw(framebuffer, pos_clip, varyings, indices, fragment, uniforms=(), *, mode="triangles",
-         point_size=None, state=None, **options):
+         point_size=None, line_width=None, state=None, **options):
     """Draw an indexed triangle mesh with a fragment function (forward shading).
 
     ``framebuffer``: a :class:`softgl.framebuffer.Framebuffer` (or anything
@@ -742,7 +743,9 @@ def draw(framebuffer, pos_clip, varyings, indices, fragment, uniforms=(), *, mod
     (:mod:`softgl.raster.primitives`), or ``"points"`` (``indices`` as for a
     strip), squares of ``point_size`` (a number, default 1, or one per
     vertex: gl_PointSize) whose fragments get ``gl_PointCoord`` after the
-    varyings in ``v``.
+    varyings in ``v``, or ``"lines"``, ``"line_strip"`` or ``"line_loop"``
+    (``indices`` as for a strip), segments of ``line_width`` (default 1)
+    rasterized by GL's diamond-exit rule (:mod:`softgl.raster.lines`).
 
     The fixed-function state is a :class:`softgl.raster.RenderState`
     (``state=``) and/or its fields as keywords, which override it:
@@ -759,12 +762,17 @@ def draw(framebuffer, pos_clip, varyings, indices, fragment, uniforms=(), *, mod
     depth = getattr(framebuffer, "depth", None)
     _check_fragment(fragment)
     points = isinstance(mode, str) and mode == "points"
-    if points:
+    lines = isinstance(mode, str) and mode in LINE_MODES
+    if point_size is not None and not points:
+        raise ValueError(f"point_size is for mode='points', not {mode!r}")
+    if line_width is not None and not lines:
+        raise ValueError(f"line_width is for the line modes {list(LINE_MODES)}, not {mode!r}")
+    if lines:
+        width_px = line_width_value(1.0 if line_width is None else line_width)
+    if points or lines:
         pos_clip, _ = _check_geometry(pos_clip, np.zeros((0, 3), np.int32))
         vertices = vertex_list(mode, indices, pos_clip.shape[0])
     else:
-        if point_size is not None:
-            raise ValueError(f"point_size is for mode='points', not {mode!r}")
         if not (isinstance(mode, str) and mode == "triangles"):
             indices = assemble(mode, indices, np.shape(pos_clip)[0] if np.ndim(pos_clip) else 0)
         pos_clip, indices = _check_geometry(pos_clip, indices)
@@ -782,7 +790,8 @@ def draw(framebuffer, pos_clip, varyings, indices, fragment, uniforms=(), *, mod
         sizes = point_size_array(1.0 if point_size is None else point_size, pos_clip.shape[0])
         pos_clip, varyings, indices = point_quads(pos_clip, varyings, vertices, sizes, width,
                                                   height, rs.depth_clamp)
-        # points are front faces, never culled, and take no polygon offset
+    if points or lines:
+        # points and lines are front faces, never culled, and take no polygon offset
         rs = dataclasses.replace(rs, cull=None, front_face="ccw", polygon_offset=None)
     st, cst = rs.packed()
     use_depth = bool(rs.depth_test) and depth is not None
@@ -797,7 +806,12 @@ def draw(framebuffer, pos_clip, varyings, indices, fragment, uniforms=(), *, mod
     clip = scissor_box(rs.scissor, width, height)
     _check_returns_rgba(fragment, (numba.float32[::1], numba.float32, numba.float32,
                                    numba.typeof(uniforms)), "fragment(v, x, y, uniforms)")
-    pieces = _prepare(pos_clip, indices, width, height, rs.cull_bits())   # this call's own arrays
+    if lines:
+        pieces, pos_clip, varyings, indices = line_pieces(
+            pos_clip, varyings, segments(mode, vertices), width, height, width_px,
+            rs.depth_clamp)
+    else:
+        pieces = _prepare(pos_clip, indices, width, height, rs.cull_bits())   # own arrays
     if not pieces.count:
         return
     setup = triangle_setup(pos_clip, indices, width, height)

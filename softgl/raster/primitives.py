@@ -30,7 +30,8 @@ left corner, as GL's default ``GL_UPPER_LEFT`` origin.
 
 import numpy as np
 
-MODES = ("triangles", "triangle_strip", "triangle_fan", "points")
+MODES = ("triangles", "triangle_strip", "triangle_fan", "points", "lines", "line_strip",
+         "line_loop")
 
 
 def assemble(mode, indices, vertex_count):
@@ -41,6 +42,8 @@ def assemble(mode, indices, vertex_count):
         return indices
     if mode == "points":
         raise ValueError("points are squares, not triangles of their vertices: point_quads")
+    if mode.startswith("line"):
+        raise ValueError("lines are segments, not triangles: softgl.raster.lines")
     v = vertex_list(mode, indices, vertex_count)
     t = max(v.shape[0] - 2, 0)
     tris = np.empty((t, 3), np.int32)
@@ -58,7 +61,8 @@ def assemble(mode, indices, vertex_count):
 
 
 def vertex_list(mode, indices, vertex_count):
-    """The 1-D int32 vertex list of a strip, fan or point draw (None: every vertex in order)."""
+    """The 1-D int32 vertex list of a strip, fan, point or line draw (None: every vertex
+    in order)."""
     if indices is None:
         return np.arange(vertex_count, dtype=np.int32)
     v = np.asarray(indices)

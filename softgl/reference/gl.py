@@ -325,9 +325,10 @@ class GLReference:
                      clear=(0.0, 0.0, 0.0, 0.0), clear_depth=1.0, clear_stencil=0):
         """Several draws of one program into one fresh target, each with its own GL state.
 
-        ``draws``: a list of ``(attributes, indices, state)`` or ``(attributes,
+        ``draws``: a list of ``(attributes, indices, state)``, ``(attributes,
         indices, state, mode)`` (``mode`` as softgl's ``draw`` names GL's
-        triangle modes), ``state`` a
+        primitive modes) or ``(attributes, indices, state, mode,
+        line_width)``, ``state`` a
         :class:`softgl.raster.RenderState` (or a dict of its fields), set
         through moderngl (and through GL itself for what moderngl does not
         wrap: the blend colour, the stencil state) before that draw, as
@@ -357,16 +358,20 @@ class GLReference:
             for p in (prog, full):
                 self._set_uniforms(p, uniforms)
             modes = {"triangles": self.ctx.TRIANGLES, "triangle_strip": self.ctx.TRIANGLE_STRIP,
-                     "triangle_fan": self.ctx.TRIANGLE_FAN, "points": self.ctx.POINTS}
+                     "triangle_fan": self.ctx.TRIANGLE_FAN, "points": self.ctx.POINTS,
+                     "lines": self.ctx.LINES, "line_strip": self.ctx.LINE_STRIP,
+                     "line_loop": self.ctx.LINE_LOOP}
             self.ctx.enable(self.ctx.PROGRAM_POINT_SIZE)     # gl_PointSize from the vertex stage
-            for attributes, indices, state, *mode in draws:
+            for attributes, indices, state, *rest in draws:
+                mode = rest[0] if rest else "triangles"
                 rs = state if isinstance(state, RenderState) else RenderState.of(None, state)
                 self._apply_state(fbo, rs)
+                self.ctx.line_width = float(rest[1]) if len(rest) > 1 else 1.0
                 if attributes is None:
                     self.ctx.vertex_array(full, []).render(mode=self.ctx.TRIANGLES, vertices=3)
                 else:
                     vao = self._vertex_array(prog, attributes, indices, buffers)
-                    vao.render(mode=modes[mode[0] if mode else "triangles"])
+                    vao.render(mode=modes[mode])
             self.ctx.finish()
             depth = self._read_pixels(w, h, 0x1902, 0x1406, np.float32)      # DEPTH_COMPONENT
             stencil = self._read_pixels(w, h, 0x1901, 0x1401, np.uint8)      # STENCIL_INDEX
@@ -374,6 +379,7 @@ class GLReference:
         finally:
             self._apply_state(fbo, RenderState(depth_test=False))
             self.ctx.scissor = None
+            self.ctx.line_width = 1.0
             for b in buffers:
                 b.release()
             fbo.release()
@@ -480,13 +486,16 @@ class GLReference:
         return fn
 
     def time_mesh(self, vertex_src, fragment_src, size, attributes, indices=None, *,
-                  repeats=5, depth_test=True, uniforms=None, vertices=None):
+                  repeats=5, depth_test=True, uniforms=None, vertices=None, mode="triangles",
+                  line_width=1.0):
         """Best wall time in seconds of clear + draw + glFinish, resources made once.
 
         For benchmarks: uploads, compilation and readback are outside the
         timed region, so the number is llvmpipe's rasterization and shading.
         With no attributes (a full-screen pass from ``FULLSCREEN_VERTEX``)
-        give ``vertices=3``.
+        give ``vertices=3``.  ``mode``: a primitive mode as softgl's ``draw``
+        names it (``indices`` then a 1-D vertex list for the others than
+        triangles).
         """
         import time
 
@@ -504,18 +513,23 @@ class GLReference:
                 self.ctx.disable(self.ctx.DEPTH_TEST)
             self._set_uniforms(prog, uniforms)
             vao = self._vertex_array(prog, attributes, indices, buffers)
+            gl_mode = {"triangles": self.ctx.TRIANGLES, "lines": self.ctx.LINES,
+                       "line_strip": self.ctx.LINE_STRIP, "line_loop": self.ctx.LINE_LOOP,
+                       "points": self.ctx.POINTS}[mode]
+            self.ctx.line_width = float(line_width)
             best = float("inf")
             for _ in range(max(1, repeats) + 1):  # the first run warms up
                 t0 = time.perf_counter()
                 fbo.clear(0.0, 0.0, 0.0, 0.0, depth=1.0)
                 if vertices is None:
-                    vao.render(mode=self.ctx.TRIANGLES)
+                    vao.render(mode=gl_mode)
                 else:
-                    vao.render(mode=self.ctx.TRIANGLES, vertices=vertices)
+                    vao.render(mode=gl_mode, vertices=vertices)
                 self.ctx.finish()
                 best = min(best, time.perf_counter() - t0)
             return best
         finally:
+            self.ctx.line_width = 1.0
             for b in buffers:
                 b.release()
             fbo.release()

@@ -159,3 +159,40 @@ def test_points_keep_the_buffers_sound(mesh, size, state, point_size, seed):
     for ch in range(4):
         if not state.color_mask[ch]:
             np.testing.assert_array_equal(fb.color[..., ch], color0[..., ch])
+
+
+LINE_MODES = st.sampled_from(["lines", "line_strip", "line_loop"])
+LINE_WIDTHS = st.one_of(st.sampled_from([1e30, 1e10, 3.4e38, 1e-30]), st.floats(1e-6, 40.0))
+
+
+@given(meshes(), SMALL_SIZES, STATES, LINE_MODES, LINE_WIDTHS, st.integers(0, 2**32 - 1))
+def test_lines_keep_the_buffers_sound(mesh, size, state, mode, line_width, seed):
+    # the mesh's vertices as a line draw of any width, through any state
+    pos, idx = mesh
+    fb, guards = _filled(*size, seed)
+    color0, depth0 = fb.color.copy(), fb.depth.copy()
+    draw(fb, pos, pos[:, :2].copy(), idx.reshape(-1), first_varying, (), mode=mode,
+         line_width=line_width, state=state)
+    assert_guards_intact(guards)
+    assert np.all((fb.depth >= 0.0) & (fb.depth <= 1.0))
+    for ch in range(4):
+        if not state.color_mask[ch]:
+            np.testing.assert_array_equal(fb.color[..., ch], color0[..., ch])
+    if not (state.depth_test and state.depth_write):
+        np.testing.assert_array_equal(fb.depth, depth0)
+
+
+@given(meshes(), SMALL_SIZES, st.integers(1, 4))
+def test_a_segment_covers_a_pixel_once_and_reverses_at_its_ends(mesh, size, line_width):
+    # each segment alone: no pixel twice; a -> b and b -> a differ only in the
+    # fragments at the ends (one column or row of w each) when nothing is clipped
+    pos, idx = mesh
+    a, b = int(idx[0, 0]), int(idx[0, 1])
+    counts = [_count(pos, np.array(pair, np.int32), size, mode="lines", line_width=line_width)
+              for pair in ((a, b), (b, a))]
+    for c in counts:
+        assert c.max(initial=0) <= 1
+    p = pos[[a, b]].astype(np.float64)
+    inside = np.isfinite(p).all() and (np.abs(p[:, :3]) <= p[:, 3:]).all() and (p[:, 3] > 0).all()
+    if inside:
+        assert (counts[0] != counts[1]).sum() <= 2 * line_width

@@ -299,20 +299,30 @@ def test_bad_draw_targets(target, match):
     (dict(stencil={"dppass": ["keep"]}), "stencil dppass must be one of"),
     (dict(stencil_back={"func": "less"}), "stencil_back needs stencil="),
     (dict(depth_clamp="on"), "depth_clamp"),
-    (dict(mode="lines"), "mode must be one of"),
+    (dict(mode="line"), "mode must be one of"),
+    (dict(mode="quads"), "mode must be one of"),
     (dict(mode=None), "mode must be one of"),
     (dict(point_size=2.0), "point_size is for mode='points'"),
     (dict(mode="points", point_size=np.nan), "point_size must be"),
     (dict(mode="points", point_size=[1.0, 2.0]), "point_size must be"),
     (dict(mode="points", point_size="big"), "point_size must be"),
     (dict(mode="points", point_size=np.full(N, np.inf)), "point_size must be"),
+    (dict(mode="lines", point_size=2.0), "point_size is for mode='points'"),
+    (dict(line_width=2.0), "line_width is for the line modes"),
+    (dict(mode="points", line_width=2.0), "line_width is for the line modes"),
+    (dict(mode="lines", line_width=0.0), "line_width must be a finite number > 0"),
+    (dict(mode="line_strip", line_width=-3), "line_width must be a finite number > 0"),
+    (dict(mode="line_loop", line_width=np.nan), "line_width must be a finite number > 0"),
+    (dict(mode="lines", line_width=np.inf), "line_width must be a finite number > 0"),
+    (dict(mode="lines", line_width="wide"), "line_width must be a finite number > 0"),
+    (dict(mode="lines", line_width=[1.0, 2.0]), "line_width must be a finite number > 0"),
 ])
 def test_bad_draw_arguments(kw, match):
     t = Targets()
     args = dict(varyings=VARY, fragment=first_varying)
     args.update({k: v for k, v in kw.items() if k in args})
     opts = {k: v for k, v in kw.items() if k not in args}
-    idx = None if opts.get("mode") == "points" else IDX
+    idx = None if opts.get("mode") in ("points", "lines", "line_strip", "line_loop") else IDX
     rejected(lambda: draw(t.fb, POS, args["varyings"], idx, args["fragment"], (), **opts), match)
     t.untouched()
 
@@ -322,7 +332,8 @@ def test_bad_draw_arguments(kw, match):
     (np.arange(5, dtype=np.float32), "int32"), (np.array([0, 1, 9], np.int32), r"in \[0, 6\)"),
     (np.array([0, -1, 2], np.int32), r"in \[0, 6\)"),
 ])
-@pytest.mark.parametrize("mode", ["triangle_strip", "triangle_fan", "points"])
+@pytest.mark.parametrize("mode", ["triangle_strip", "triangle_fan", "points", "lines",
+                                  "line_strip", "line_loop"])
 def test_bad_strip_and_fan_indices(mode, indices, match):
     t = Targets()
     rejected(lambda: draw(t.fb, POS, VARY, indices, first_varying, (), mode=mode), match)
