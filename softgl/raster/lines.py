@@ -23,7 +23,7 @@ shared vertex's fragment once, and a segment whose ends lie on fragment
 centres is Bresenham's line, half open.  For an x-major segment
 (``|dx| >= |dy|``) this is one fragment per column over a run of
 columns, the fragment whose diamond the segment's line crosses; the
-runs's ends come from the two endpoint tests (``_diamond_run``).  The
+run's ends come from the two endpoint tests (``_diamond_run``).  The
 segment becomes one piece for the tile loops: the columns' run as its
 bounding box, the lines ``y(x) -+ 1/2`` as two of its edges, with the
 triangles' fill rule, which on those two edges is the perturbation's tie
@@ -55,6 +55,7 @@ deviations (one unit in either direction, the fragment count by one).
 
 import numpy as np
 
+from .. import config
 from .binning import bin_pieces
 from .setup import DEPTH_CLAMP_LIMIT, STATUS_ONE, SUBPIXEL_SCALE
 from .visibility import Pieces
@@ -221,8 +222,6 @@ def line_pieces(pos, varyings, pairs, width, height, line_width=1, depth_clamp=F
     that end's ``w`` and varyings: the barycentrics then vary along the
     major axis only).
     """
-    from .. import config
-
     tile = config.TILE_SIZE if tile is None else tile
     p, vary, moved, _ = clip_segments(pos, varyings, pairs, depth_clamp)
     fix, win = project(p, moved, width, height, depth_clamp)
@@ -267,14 +266,24 @@ def line_pieces(pos, varyings, pairs, width, height, line_width=1, depth_clamp=F
         edges[:, j] = np.where(xmajor, e0x[j], e0y[j])
         edges[:, 3 + j] = np.where(xmajor, e1x[j], e1y[j])
     edges[:, 6:9] = edges[:, 0:3]            # no third edge: the first again
-    # Bounding box: the run along the major axis; across it the rows (columns) the two
-    # edges can reach over the run, from the line's ends (the edges decide exactly).
+    # Bounding box: the run along the major axis; across it the rows (columns) whose
+    # centres the two edges can hold over the run: the line's minor coordinate at the
+    # run's first and last centres, -1/2 and +1/2 (+ w - 1), one fixed-point unit wider
+    # for rounding (the edges decide exactly).
     with np.errstate(all="ignore"):
-        lo_minor = np.where(xmajor, np.minimum(ly, ry), np.minimum(bx, tx)) - _HALF
-        hi_minor = np.where(xmajor, np.maximum(ly, ry), np.maximum(bx, tx)) + _HALF + extra
-    # the run may reach one fragment past an end: widen by the slope's step (<= 1 pixel)
-    lo_minor = (lo_minor - s) // s
-    hi_minor = -((-(hi_minor + s)) // s)
+        m0 = np.where(xmajor, ly, bx).astype(np.float64)
+        m1 = np.where(xmajor, ry, tx).astype(np.float64)
+        a0 = np.where(xmajor, lx, by).astype(np.float64)
+        a1 = np.where(xmajor, rx, ty).astype(np.float64)
+        slope = (m1 - m0) / (a1 - a0)
+        run_lo = np.where(xmajor, lo_x, lo_y).astype(np.float64) * s
+        run_hi = np.where(xmajor, hi_x, hi_y).astype(np.float64) * s
+        at_lo = m0 + (run_lo - a0) * slope
+        at_hi = m0 + (run_hi - a0) * slope
+        lo_minor = np.minimum(at_lo, at_hi) - (_HALF + 1)
+        hi_minor = np.maximum(at_lo, at_hi) + (_HALF + 1 + extra)
+        lo_minor = np.where(np.isfinite(lo_minor), np.ceil(lo_minor / s), 0).astype(np.int64)
+        hi_minor = np.where(np.isfinite(hi_minor), np.floor(hi_minor / s), -1).astype(np.int64)
     bbox[:, 0] = np.where(xmajor, lo_x, lo_minor)
     bbox[:, 2] = np.where(xmajor, hi_x, hi_minor)
     bbox[:, 1] = np.where(xmajor, lo_minor, lo_y)
