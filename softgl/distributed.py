@@ -99,7 +99,10 @@ def _client_within(address, timeout):
 
     th = threading.Thread(target=connect, name=CONNECT_THREAD, daemon=True)
     th.start()
-    deadline = time.monotonic() + timeout
+    # dask gives up on a refused connection itself after ``timeout`` (it retries until
+    # then) with the better message; the wait here only has to cut off a silent peer,
+    # so it lasts a little longer than dask's, which a loaded machine may deliver late
+    deadline = time.monotonic() + timeout + 2.0 + 0.2 * timeout
     try:
         while th.is_alive() and time.monotonic() < deadline:
             th.join(0.05)        # short waits: Ctrl-C and SIGTERM get through
@@ -349,7 +352,8 @@ def render_animation(scene, out, *, start: float = 0.0, frames: int = 48, fps: f
     the worker before each frame (instrumentation, fault injection).
 
     ``connect_timeout``: seconds to wait for the scheduler at
-    ``dask_address`` to answer (OSError after that).
+    ``dask_address`` to answer (OSError after that; for a peer that accepts the
+    connection and never answers, a few seconds after that).
 
     Raises :class:`FramesFailed` after all other frames are written if
     some frames failed every try.

@@ -7,6 +7,7 @@ into a failure so the GL comparisons can never silently stop running.
 """
 
 import os
+import signal
 
 import softgl  # noqa: F401  (first: it picks the SIMD width before anything imports Numba)
 
@@ -22,6 +23,11 @@ settings.register_profile("ci", max_examples=150, deadline=None, derandomize=Tru
 settings.register_profile("lots", max_examples=5000, deadline=None,
                           suppress_health_check=[HealthCheck.too_slow])
 settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "ci" if os.environ.get("CI") else "dev"))
+
+# A run started in the background by a non-interactive shell inherits SIGINT ignored
+# (POSIX), and so would every process it starts; the tests of Ctrl-C need Python's handler.
+if signal.getsignal(signal.SIGINT) is signal.SIG_IGN:
+    signal.signal(signal.SIGINT, signal.default_int_handler)
 
 
 def _require_gl() -> bool:

@@ -243,4 +243,4 @@ def test_unreachable_scheduler_is_an_os_error(tmp_path, monkeypatch):
     with dask.config.set({"distributed.comm.timeouts.connect": "1s"}):
         with pytest.raises(OSError, match="cannot reach the dask scheduler"):
             render_animation(small_scene(), str(tmp_path / "f"), frames=2, fps=6.0, progress=False,
-                             dask_address="tcp://127.0.0.1:9")
+                             dask_address="tcp://127.0.0.1:9", connect_timeout=5)
