@@ -20,6 +20,7 @@ def _run(args, cwd):
 
 @pytest.mark.parametrize("name, size", [("shadertoy", (480, 270)), ("textured_mesh", (400, 300)),
                                         ("render_to_texture", (320, 240)), ("mesh_file", (400, 300)),
+                                        ("wireframe", (400, 300)),
                                         pytest.param("glsl_shader", (320, 180), marks=pytest.mark.gl)])
 def test_shader_examples_render(tmp_path, name, size):
     out = tmp_path / f"{name}.png"
@@ -38,6 +39,20 @@ def test_textured_cube_faces_are_lit_differently(tmp_path):
     # brightness ambient + n.l = 0.95, 0.65 and 0.45 of the texture's colour.
     top, right, left = img[60:80, 190:210].mean(), img[140:160, 270:290].mean(), img[140:160, 110:130].mean()
     assert top > right > left
+
+
+def test_wireframe_edges_show_on_the_front_and_hide_behind(tmp_path):
+    out = tmp_path / "wireframe.png"
+    assert _run([os.path.join(ROOT, "examples", "wireframe.py"), str(out)], tmp_path).returncode == 0
+    img = np.asarray(Image.open(out).convert("RGB"), np.int64)
+    ink = (np.abs(img - [242, 230, 153]).max(axis=2) <= 2).sum()
+    red = (np.abs(img - [255, 89, 51]).max(axis=2) <= 2)
+    assert ink > 2000                              # the edges over the lit faces
+    # the equator's strip, 3 pixels wide: only its front half, below the sphere's centre
+    # (the whole loop, drawn without the depth test, reaches row 115 and has 1525 pixels)
+    assert 3 * 200 < red.sum() < 1000
+    rows = np.flatnonzero(red.any(axis=1))
+    assert rows.min() > 140 and rows.max() - rows.min() < 60
 
 
 def test_property_test_example_passes(tmp_path):
