@@ -1,6 +1,6 @@
 """Time softgl's line segments (draw(..., mode="lines")) beside llvmpipe drawing the same ones.
 
-    python benchmarks/bench_lines.py [--size 1280x720] [--repeat 5] [--no-gl]
+    python benchmarks/bench_lines.py [--size 1280x720] [--repeat 5] [--no-gl] [--samples N]
 
 Two line draws, each with a colour per vertex, depth-tested:
 
@@ -14,7 +14,9 @@ Printed: the best of ``--repeat`` draws after one warm-up (compilation
 excluded) for softgl (clear of colour and depth, then ``draw``, the
 default threads) and llvmpipe (clear, draw and glFinish,
 :meth:`softgl.reference.gl.GLReference.time_mesh`), in ms, and llvmpipe's
-time over softgl's.
+time over softgl's.  ``--samples N`` (2, 4 or 8) draws into a
+``MultisampleFramebuffer`` of N samples instead (lines are then GL's
+rectangles) and adds its resolve; llvmpipe stays single-sample.
 """
 
 from __future__ import annotations
@@ -26,7 +28,7 @@ import sys
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
 
 from softgl.framebuffer import Framebuffer  # noqa: E402  (softgl before numba: its vector width)
-from softgl.raster import draw  # noqa: E402
+from softgl.raster import MultisampleFramebuffer, draw  # noqa: E402
 from benchmarks.bench_discard import best_ms  # noqa: E402
 
 import numpy as np  # noqa: E402
@@ -83,6 +85,7 @@ def main(argv=None):
     ap.add_argument("--size", default="1280x720", help="WxH (default 1280x720)")
     ap.add_argument("--repeat", type=int, default=5)
     ap.add_argument("--no-gl", action="store_true", help="skip llvmpipe")
+    ap.add_argument("--samples", type=int, default=1, help="softgl's samples per pixel")
     args = ap.parse_args(argv)
     size = tuple(int(v) for v in args.size.lower().split("x"))
     gl = None
@@ -93,16 +96,19 @@ def main(argv=None):
             gl = open_reference()
         except GLUnavailable as exc:
             print(f"llvmpipe unavailable ({exc}); softgl only")
-    print(f"line draws at {size[0]}x{size[1]}, best of {args.repeat}, {os.cpu_count()} cores, "
+    print(f"line draws at {size[0]}x{size[1]}, {args.samples} sample(s) per pixel in softgl, "
+          f"best of {args.repeat}, {os.cpu_count()} cores, "
           f"load average {os.getloadavg()[0]:.2f}")
     print(f"{'case':24s} {'segments':>9s} {'softgl ms':>10s} {'llvmpipe ms':>12s} {'ratio':>6s}")
-    fb = Framebuffer(*size)
+    fb = Framebuffer(*size) if args.samples == 1 else MultisampleFramebuffer(*size, args.samples)
     cases = [("wireframe", wireframe(), 1), ("scatter", scatter(size), 1),
              ("scatter, width 3", scatter(size), 3)]
     for name, (pos, color, idx), width in cases:
         def ours():
             fb.clear((0.0, 0.0, 0.0, 0.0))
             draw(fb, pos, color, idx, vertex_color, (), mode="lines", line_width=width)
+            if args.samples > 1:
+                fb.resolve()
 
         ms = best_ms(ours, args.repeat)
         row = f"{name:24s} {idx.shape[0] // 2:9d} {ms:10.1f}"

@@ -32,6 +32,7 @@ _EXPORTS = {
     "save_image": "softgl.image",
     "to_uint8": "softgl.image",
     "Framebuffer": "softgl.framebuffer",
+    "MultisampleFramebuffer": "softgl.raster",
     "Texture2D": "softgl.texture",
     "TextureCube": "softgl.texture",
     "VisibilityBuffer": "softgl.raster",

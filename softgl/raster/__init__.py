@@ -99,7 +99,8 @@ Public API: :class:`VisibilityBuffer`, :func:`rasterize`,
 :func:`barycentric_derivatives`, :func:`window_depth`,
 :func:`pixel_center`, :func:`interpolate`, :func:`draw`,
 :func:`shade_fullscreen`, :class:`RenderState` (GL's fixed-function state
-of a draw: :mod:`softgl.raster.state`).
+of a draw: :mod:`softgl.raster.state`), :class:`MultisampleFramebuffer`
+(:mod:`softgl.raster.multisample`).
 """
 
 from .visibility import RasterStats, VisibilityBuffer, rasterize
@@ -109,11 +110,12 @@ from .interp import (
 )
 from .forward import draw, shade_fullscreen
 from .state import RenderState, StencilFace
+from .multisample import MultisampleFramebuffer
 from .spans import next_run
 
 __all__ = [
     "VisibilityBuffer", "RasterStats", "rasterize", "triangle_setup", "barycentrics",
     "barycentric_derivatives", "window_depth", "pixel_center", "interpolate", "vertex_weights",
     "interpolate3", "MeshFragments", "next_run", "draw", "shade_fullscreen", "RenderState",
-    "StencilFace",
+    "StencilFace", "MultisampleFramebuffer",
 ]

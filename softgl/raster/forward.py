@@ -96,7 +96,9 @@ import numpy as np
 from .. import config
 from .._jit import exact_kernel, kernel, shader_kernel, user_call_kernel
 from .interp import barycentrics, triangle_setup
-from .lines import LINE_MODES, line_pieces, line_width_value, segments
+from .lines import LINE_MODES, MAX_LINE_WIDTH, line_pieces, line_width_value, segments
+from .multisample import MultisampleFramebuffer, at_sample, line_rectangles, sample_offsets
+from .setup import CULL_MULTISAMPLE
 from .primitives import assemble, point_quads, point_size_array, vertex_list
 from .state import (
     CONSTANT_ALPHA, CONSTANT_COLOR, DECR, DST_ALPHA, DST_COLOR, FUNC_ADD, FUNC_SUBTRACT, F_COLOR,
@@ -755,11 +757,18 @@ def draw(framebuffer, pos_clip, varyings, indices, fragment, uniforms=(), *, mod
     ``polygon_offset``, ``depth_clamp``, ``stencil``, ``stencil_back`` and
     ``scissor`` (``(x, y, width, height)`` in window
     pixels, y up: fragments outside it are neither shaded nor written).
+
+    ``framebuffer`` may be a
+    :class:`softgl.raster.multisample.MultisampleFramebuffer`: coverage,
+    depth, stencil and blending per sample, the fragment shaded at the
+    pixel centre; lines are then GL's multisample rectangles.
     """
     rs = RenderState.of(state, options)
-    color = _color_target(framebuffer)
+    planes = framebuffer.planes() if isinstance(framebuffer, MultisampleFramebuffer) else None
+    target = planes[0] if planes else framebuffer
+    color = _color_target(target)
     height, width = color.shape[:2]
-    depth = getattr(framebuffer, "depth", None)
+    depth = getattr(target, "depth", None)
     _check_fragment(fragment)
     points = isinstance(mode, str) and mode == "points"
     lines = isinstance(mode, str) and mode in LINE_MODES
@@ -769,6 +778,9 @@ def draw(framebuffer, pos_clip, varyings, indices, fragment, uniforms=(), *, mod
         raise ValueError(f"line_width is for the line modes {list(LINE_MODES)}, not {mode!r}")
     if lines:
         width_px = line_width_value(1.0 if line_width is None else line_width)
+        if planes:      # GL's multisample lines: rectangles of the width, not rounded
+            width_px = min(max(float(1.0 if line_width is None else line_width), 1.0),
+                           float(MAX_LINE_WIDTH))
     if points or lines:
         pos_clip, _ = _check_geometry(pos_clip, np.zeros((0, 3), np.int32))
         vertices = vertex_list(mode, indices, pos_clip.shape[0])
@@ -802,25 +814,43 @@ def draw(framebuffer, pos_clip, varyings, indices, fragment, uniforms=(), *, mod
         raise ValueError(f"depth attachment must be a writeable C-contiguous ({height}, {width}) "
                          "float32 array or None")
     st = st[:S_DEPTH_TEST] + (int(use_depth),) + st[S_DEPTH_TEST + 1:]
-    st, stencil = _stencil_attachment(framebuffer, st, height, width)
+    st, stencil = _stencil_attachment(target, st, height, width)
     clip = scissor_box(rs.scissor, width, height)
     _check_returns_rgba(fragment, (numba.float32[::1], numba.float32, numba.float32,
                                    numba.typeof(uniforms)), "fragment(v, x, y, uniforms)")
+    if lines and planes:
+        pos_clip, varyings, indices = line_rectangles(pos_clip, varyings, segments(mode, vertices),
+                                                      width, height, width_px, rs.depth_clamp)
+        lines = False
     if lines:
         pieces, pos_clip, varyings, indices = line_pieces(
             pos_clip, varyings, segments(mode, vertices), width, height, width_px,
             rs.depth_clamp)
     else:
-        pieces = _prepare(pos_clip, indices, width, height, rs.cull_bits())   # own arrays
+        cull = rs.cull_bits() | (CULL_MULTISAMPLE if planes else 0)
+        pieces = _prepare(pos_clip, indices, width, height, cull)   # this call's own arrays
     if not pieces.count:
         return
     setup = triangle_setup(pos_clip, indices, width, height)
     failed = _failure_record(varyings.shape[1])
+    if planes is None:
+        passes = [(pieces.edges, pieces.zplane, color, depth, stencil)]
+    else:
+        # one pass per sample, the edges and depths moved to it (module multisample)
+        passes = []
+        for plane, offset in zip(planes, sample_offsets(len(planes))):
+            edges, zplane = at_sample(pieces.edges, pieces.zplane, offset)
+            passes.append((edges, zplane, plane.color,
+                           plane.depth if plane.depth is not None else depth,
+                           plane.stencil if plane.stencil is not None else stencil))
     with _target_lock(framebuffer):
-        _run_parts(_draw_tiles, pieces.tile_start, pieces.tile_items, pieces.edges, pieces.bbox,
-                   pieces.zplane, pieces.ids, pieces.ccw, width, height, config.TILE_SIZE,
-                   pieces.ntx, setup, indices, varyings, fragment, uniforms, st, cst, color, depth,
-                   stencil, failed, clip)
+        for edges, zplane, color_s, depth_s, stencil_s in passes:
+            _run_parts(_draw_tiles, pieces.tile_start, pieces.tile_items, edges, pieces.bbox,
+                       zplane, pieces.ids, pieces.ccw, width, height, config.TILE_SIZE,
+                       pieces.ntx, setup, indices, varyings, fragment, uniforms, st, cst, color_s,
+                       depth_s, stencil_s, failed, clip)
+            if failed[:, 0].any():
+                break
     _raise_fragment_error(failed, fragment, uniforms, "draw", True)
 
 
@@ -837,7 +867,17 @@ def shade_fullscreen(target, fragment, uniforms=(), *, textures=None, state=None
     (:func:`softgl.compile_glsl`): then ``uniforms`` is a dict by GLSL name,
     ``textures`` binds its samplers by name, output 0 goes through the same
     blend, and the pixels it discards keep the target's colour.
+
+    On a :class:`softgl.raster.multisample.MultisampleFramebuffer` the pass
+    covers every sample: each pixel's colour goes to all its samples
+    (blended, stencil-tested per sample).
     """
+    if isinstance(target, MultisampleFramebuffer):
+        with _target_lock(target):
+            for plane in target.planes():
+                shade_fullscreen(plane, fragment, uniforms, textures=textures, state=state,
+                                 **options)
+        return
     color = _color_target(target)
     rs = _fullscreen_state(state, options)
     st, cst = rs.packed()

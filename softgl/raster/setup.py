@@ -45,7 +45,8 @@ Stages, per vertex and then per triangle:
    window coordinates (y up); zero area is dropped, and ``cull`` bit 0
    drops negative areas, bit 1 positive ones (which is the front face is
    :class:`softgl.raster.state.RenderState`'s ``front_face``); bit 2 is
-   GL's depth clamp, which takes the near and far planes out of steps 1-3.
+   GL's depth clamp, which takes the near and far planes out of steps 1-3;
+   bit 3 a multisample target, whose pieces' pixel boxes are a pixel wider.
 5. **Edge equations** of the counter-clockwise piece, in fixed point::
 
        E(px, py) = A px + B py + C,   A = -256 dy,  B = 256 dx,
@@ -166,6 +167,9 @@ def outcode(x, y, z, w):
 DEPTH_CLAMP_LIMIT = np.float32(2.0 ** 40)
 #: The culling code's bit for GL's depth clamp (RenderState.cull_bits).
 CULL_DEPTH_CLAMP = 4
+#: The culling code's bit for a multisample target: pieces' boxes one pixel wider
+#: (softgl.raster.multisample), and no piece dropped for holding no pixel centre.
+CULL_MULTISAMPLE = 8
 
 
 @exact_kernel
@@ -259,15 +263,17 @@ def _emit_piece(v0, v1, v2, cull, width, height, slot, tid, edges, bbox, zplane,
     area = (x1 - x0) * (y2 - y0) - (x2 - x0) * (y1 - y0)
     if area == 0 or ((cull & 1) != 0 and area < 0) or ((cull & 2) != 0 and area > 0):
         return 0
-    # Pixel bounding box: centres (256 px) inside [min, max] of the vertices.
+    # Pixel bounding box: centres (256 px) inside [min, max] of the vertices; with
+    # multisampling a pixel more each way, whose samples may lie inside.
+    g = 1 if (cull & CULL_MULTISAMPLE) != 0 else 0
     xmin = min(x0, min(x1, x2))
     xmax = max(x0, max(x1, x2))
     ymin = min(y0, min(y1, y2))
     ymax = max(y0, max(y1, y2))
-    bx0 = max((xmin + (SUBPIXEL_SCALE - 1)) >> SUBPIXEL_BITS, 0)
-    bx1 = min(xmax >> SUBPIXEL_BITS, width - 1)
-    by0 = max((ymin + (SUBPIXEL_SCALE - 1)) >> SUBPIXEL_BITS, 0)
-    by1 = min(ymax >> SUBPIXEL_BITS, height - 1)
+    bx0 = max(((xmin + (SUBPIXEL_SCALE - 1)) >> SUBPIXEL_BITS) - g, 0)
+    bx1 = min((xmax >> SUBPIXEL_BITS) + g, width - 1)
+    by0 = max(((ymin + (SUBPIXEL_SCALE - 1)) >> SUBPIXEL_BITS) - g, 0)
+    by1 = min((ymax >> SUBPIXEL_BITS) + g, height - 1)
     if bx0 > bx1 or by0 > by1:
         return 0
     if area < 0:  # a back face that is drawn: make it counter-clockwise

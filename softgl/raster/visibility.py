@@ -133,8 +133,9 @@ def _prepare(pos_clip, indices, width, height, cull, tile=config.TILE_SIZE, work
 
     ``cull``: bit 0 drops clockwise triangles (in window coordinates, y up),
     bit 1 counter-clockwise ones, bit 2 GL's depth clamp
-    (:meth:`softgl.raster.state.RenderState.cull_bits`); ``True`` is 1, back
-    faces with counter-clockwise fronts.
+    (:meth:`softgl.raster.state.RenderState.cull_bits`), bit 3 a multisample
+    target (:mod:`softgl.raster.setup`); ``True`` is 1, back faces with
+    counter-clockwise fronts.
 
     ``work``: a dict of reusable arrays (:func:`softgl.buffers.work_array`), or None.
     """

@@ -322,7 +322,7 @@ class GLReference:
             prog.release()
 
     def render_draws(self, vertex_src, fragment_src, size, draws, *, uniforms=None,
-                     clear=(0.0, 0.0, 0.0, 0.0), clear_depth=1.0, clear_stencil=0):
+                     clear=(0.0, 0.0, 0.0, 0.0), clear_depth=1.0, clear_stencil=0, samples=0):
         """Several draws of one program into one fresh target, each with its own GL state.
 
         ``draws``: a list of ``(attributes, indices, state)``, ``(attributes,
@@ -336,16 +336,21 @@ class GLReference:
         :data:`FULLSCREEN_VERTEX`'s triangle (vertex_src is then ignored for
         it).  The target is RGBA32F with a 24-bit depth, 8-bit stencil
         renderbuffer.  Returns ``(colour, depth, stencil)`` images, row 0 at
-        the top.
+        the top.  ``samples`` > 0: a multisample target of that many samples
+        (colour, depth and stencil), whose colour is resolved by a blit
+        (``copy_framebuffer``); depth and stencil are then None.
         """
         from ..raster.state import RenderState
 
         prog = self.program(vertex_src, fragment_src)
         full = self.program(FULLSCREEN_VERTEX, fragment_src)
         w, h = size
-        color = self.ctx.texture((w, h), 4, dtype="f4")
+        if samples:
+            color = self.ctx.renderbuffer((w, h), 4, samples=samples, dtype="f4")
+        else:
+            color = self.ctx.texture((w, h), 4, dtype="f4")
         fbo = self.ctx.framebuffer(color_attachments=[color])
-        rb = self._depth_stencil_renderbuffer(fbo, w, h)
+        rb = self._depth_stencil_renderbuffer(fbo, w, h, samples)
         buffers = []
         try:
             fbo.use()
@@ -373,6 +378,16 @@ class GLReference:
                     vao = self._vertex_array(prog, attributes, indices, buffers)
                     vao.render(mode=modes[mode])
             self.ctx.finish()
+            if samples:
+                resolved = self.ctx.texture((w, h), 4, dtype="f4")
+                target = self.ctx.framebuffer(color_attachments=[resolved])
+                try:
+                    self.ctx.copy_framebuffer(target, fbo)
+                    self.ctx.finish()
+                    return self._read(resolved, size), None, None
+                finally:
+                    target.release()
+                    resolved.release()
             depth = self._read_pixels(w, h, 0x1902, 0x1406, np.float32)      # DEPTH_COMPONENT
             stencil = self._read_pixels(w, h, 0x1901, 0x1401, np.uint8)      # STENCIL_INDEX
             return self._read(color, size), depth, stencil
@@ -388,13 +403,17 @@ class GLReference:
             prog.release()
             full.release()
 
-    def _depth_stencil_renderbuffer(self, fbo, w, h):
-        """A GL_DEPTH24_STENCIL8 renderbuffer attached to ``fbo`` (moderngl makes none)."""
+    def _depth_stencil_renderbuffer(self, fbo, w, h, samples=0):
+        """A GL_DEPTH24_STENCIL8 renderbuffer (of ``samples`` samples) attached to ``fbo``
+        (moderngl makes none)."""
         ref = self._uint_ref(0)
         self._gl("glGenRenderbuffers", "ip")(1, ref)
         rb = ref.contents.value
         self._gl("glBindRenderbuffer", "uu")(0x8D41, rb)                      # GL_RENDERBUFFER
-        self._gl("glRenderbufferStorage", "uuii")(0x8D41, 0x88F0, w, h)       # DEPTH24_STENCIL8
+        if samples:
+            self._gl("glRenderbufferStorageMultisample", "uiuii")(0x8D41, samples, 0x88F0, w, h)
+        else:
+            self._gl("glRenderbufferStorage", "uuii")(0x8D41, 0x88F0, w, h)   # DEPTH24_STENCIL8
         fbo.use()
         self._gl("glFramebufferRenderbuffer", "uuuu")(0x8D40, 0x821A, 0x8D41, rb)
         return rb

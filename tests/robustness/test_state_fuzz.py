@@ -196,3 +196,29 @@ def test_a_segment_covers_a_pixel_once_and_reverses_at_its_ends(mesh, size, line
     inside = np.isfinite(p).all() and (np.abs(p[:, :3]) <= p[:, 3:]).all() and (p[:, 3] > 0).all()
     if inside:
         assert (counts[0] != counts[1]).sum() <= 2 * line_width
+
+
+@given(meshes(), SMALL_SIZES, STATES, st.sampled_from([1, 2, 4, 8]),
+       st.sampled_from(["triangles", "lines", "points"]), st.integers(0, 2**32 - 1))
+def test_multisample_draws_keep_the_buffers_sound(mesh, size, state, samples, mode, seed):
+    # any state into a multisample framebuffer already holding values, every mode
+    from softgl.raster import MultisampleFramebuffer
+
+    pos, idx = mesh
+    fb = MultisampleFramebuffer(*size, samples, stencil=True)
+    rng = np.random.default_rng(seed)
+    fb.color[...] = rng.uniform(-1, 2, fb.color.shape).astype(np.float32)
+    fb.depth[...] = rng.uniform(0, 1, fb.depth.shape).astype(np.float32)
+    fb.stencil[...] = rng.integers(0, 256, fb.stencil.shape, dtype=np.uint8)
+    color0, depth0 = fb.color.copy(), fb.depth.copy()
+    indices = idx if mode == "triangles" else idx.reshape(-1)
+    draw(fb, pos, pos[:, :2].copy(), indices, first_varying, (), mode=mode, state=state)
+    assert np.all((fb.depth >= 0.0) & (fb.depth <= 1.0))
+    for ch in range(4):
+        if not state.color_mask[ch]:
+            np.testing.assert_array_equal(fb.color[..., ch], color0[..., ch])
+    if not (state.depth_test and state.depth_write):
+        np.testing.assert_array_equal(fb.depth, depth0)
+    resolved = fb.resolve().color
+    with np.errstate(over="ignore", invalid="ignore"):
+        np.testing.assert_array_equal(resolved, fb.color.sum(0, dtype=np.float32) / samples)
