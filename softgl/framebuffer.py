@@ -39,7 +39,35 @@ import numpy as np
 from .buffers import check_size
 
 
-class Framebuffer:
+def clear_attachments(color_att, depth_att, stencil_att, color, depth, stencil):
+    """glClear's fills of the attachments given (None: absent), values checked first."""
+    c = np.asarray(color, dtype=np.float32).reshape(-1)
+    if c.shape != (4,):
+        raise ValueError(f"clear color must be 4 numbers (RGBA), got {color!r}")
+    if stencil is not None and (isinstance(stencil, (bool, np.bool_))
+                                or not isinstance(stencil, (int, np.integer))):
+        raise ValueError(f"clear stencil must be a whole number or None, got {stencil!r}")
+    color_att[...] = c
+    if depth_att is not None and depth is not None:
+        depth_att.fill(depth)
+    if stencil_att is not None and stencil is not None:
+        stencil_att.fill(int(stencil) & 0xFF)
+
+
+class Locked:
+    """A target with a lock that pickling leaves behind and makes anew."""
+
+    def __getstate__(self):
+        state = self.__dict__.copy()
+        state.pop("_lock", None)
+        return state
+
+    def __setstate__(self, state):
+        self.__dict__.update(state)
+        self._lock = threading.RLock()
+
+
+class Framebuffer(Locked):
     """Colour (H, W, 4) float32 and optional depth (H, W) float32 attachments."""
 
     def __init__(self, width: int, height: int, depth: bool = True, stencil: bool = False):
@@ -64,27 +92,8 @@ class Framebuffer:
               stencil: int | None = 0):
         """glClear: fill colour with ``color`` (RGBA), depth with ``depth`` and the stencil
         buffer with ``stencil`` (its low 8 bits, as GL masks glClearStencil); None keeps one."""
-        c = np.asarray(color, dtype=np.float32).reshape(-1)
-        if c.shape != (4,):
-            raise ValueError(f"clear color must be 4 numbers (RGBA), got {color!r}")
-        if stencil is not None and (isinstance(stencil, (bool, np.bool_))
-                                    or not isinstance(stencil, (int, np.integer))):
-            raise ValueError(f"clear stencil must be a whole number or None, got {stencil!r}")
         with self._lock:
-            self.color[...] = c
-            if self.depth is not None and depth is not None:
-                self.depth.fill(depth)
-            if self.stencil is not None and stencil is not None:
-                self.stencil.fill(int(stencil) & 0xFF)
-
-    def __getstate__(self):
-        state = self.__dict__.copy()
-        state.pop("_lock", None)
-        return state
-
-    def __setstate__(self, state):
-        self.__dict__.update(state)
-        self._lock = threading.RLock()
+            clear_attachments(self.color, self.depth, self.stencil, color, depth, stencil)
 
     def read(self) -> np.ndarray:
         """The colour attachment as a (H, W, 4) float32 copy, top row first."""

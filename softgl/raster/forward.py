@@ -777,10 +777,10 @@ def draw(framebuffer, pos_clip, varyings, indices, fragment, uniforms=(), *, mod
     if line_width is not None and not lines:
         raise ValueError(f"line_width is for the line modes {list(LINE_MODES)}, not {mode!r}")
     if lines:
-        width_px = line_width_value(1.0 if line_width is None else line_width)
+        lw = 1.0 if line_width is None else line_width
+        width_px = line_width_value(lw)      # checks it
         if planes:      # GL's multisample lines: rectangles of the width, not rounded
-            width_px = min(max(float(1.0 if line_width is None else line_width), 1.0),
-                           float(MAX_LINE_WIDTH))
+            width_px = min(max(float(lw), 1.0), float(MAX_LINE_WIDTH))
     if points or lines:
         pos_clip, _ = _check_geometry(pos_clip, np.zeros((0, 3), np.int32))
         vertices = vertex_list(mode, indices, pos_clip.shape[0])

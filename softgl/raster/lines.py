@@ -102,11 +102,11 @@ def _plane_distances(p, depth_clamp):
 
 
 def clip_segments(pos, varyings, pairs, depth_clamp):
-    """Clip each segment to the frustum: ``(p, vary, moved, keep)``.
+    """Clip each segment to the frustum: ``(p, vary, moved)`` of the kept ones.
 
     ``p`` (S, 2, 4) float32 clip positions of the kept segments' ends,
     ``vary`` (S, 2, V) their varyings, ``moved`` (S, 2) whether the clipper
-    made that end, ``keep`` the kept segments' indices into ``pairs``.
+    made that end.
     """
     p0 = pos[pairs[:, 0]]
     p1 = pos[pairs[:, 1]]
@@ -130,7 +130,7 @@ def clip_segments(pos, varyings, pairs, depth_clamp):
         p = np.stack([a + t0 * (b - a), b + t1 * (a - b)], 1).astype(np.float32)
         vary = np.stack([va + t0 * (vb - va), vb + t1 * (va - vb)], 1).astype(np.float32)
     moved = np.stack([t0[:, 0] > 0, t1[:, 0] > 0], 1)
-    return p, vary, moved, k
+    return p, vary, moved
 
 
 def project(p, moved, width, height, depth_clamp):
@@ -223,7 +223,7 @@ def line_pieces(pos, varyings, pairs, width, height, line_width=1, depth_clamp=F
     major axis only).
     """
     tile = config.TILE_SIZE if tile is None else tile
-    p, vary, moved, _ = clip_segments(pos, varyings, pairs, depth_clamp)
+    p, vary, moved = clip_segments(pos, varyings, pairs, depth_clamp)
     fix, win = project(p, moved, width, height, depth_clamp)
     with np.errstate(all="ignore"):
         ok = (p[:, :, 3] > 0).all(1) & np.isfinite(win).all((1, 2))

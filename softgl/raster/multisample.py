@@ -39,6 +39,8 @@ import threading
 import numpy as np
 
 from ..buffers import check_size
+from ..framebuffer import Locked, clear_attachments
+from .primitives import quad_triangles
 from .setup import SUBPIXEL_SCALE
 
 #: GL's standard sample positions, (x, y) in [0, 1) from a pixel's lower left corner.
@@ -74,7 +76,7 @@ class SamplePlane:
         self.stencil = stencil
 
 
-class MultisampleFramebuffer:
+class MultisampleFramebuffer(Locked):
     """GL's multisample framebuffer: ``color`` (S, H, W, 4) float32, ``depth`` (S, H, W)
     float32 (or None), ``stencil`` (S, H, W) uint8 (with ``stencil=True``), sample s of
     pixel (r, c) at ``[s, r, c]``, row 0 at the top.  See the module docstring."""
@@ -104,14 +106,8 @@ class MultisampleFramebuffer:
     def clear(self, color=(0.0, 0.0, 0.0, 0.0), depth: float | None = 1.0,
               stencil: int | None = 0):
         """glClear of every sample (see :meth:`softgl.framebuffer.Framebuffer.clear`)."""
-        from ..framebuffer import Framebuffer
-
         with self._lock:
-            for plane in self.planes():
-                fb = Framebuffer.__new__(Framebuffer)
-                fb.color, fb.depth, fb.stencil = plane.color, plane.depth, plane.stencil
-                fb._lock = self._lock
-                Framebuffer.clear(fb, color, depth, stencil)
+            clear_attachments(self.color, self.depth, self.stencil, color, depth, stencil)
 
     def resolve(self, target=None):
         """The mean of each pixel's samples (float32, summed in sample order), as GL's
@@ -131,15 +127,6 @@ class MultisampleFramebuffer:
                 total += self.color[s]
             color[...] = total * np.float32(1.0 / self.samples)
         return target
-
-    def __getstate__(self):
-        state = self.__dict__.copy()
-        state.pop("_lock", None)
-        return state
-
-    def __setstate__(self, state):
-        self.__dict__.update(state)
-        self._lock = threading.RLock()
 
     def __repr__(self):
         return (f"MultisampleFramebuffer({self.width}, {self.height}, samples={self.samples}, "
@@ -170,7 +157,7 @@ def line_rectangles(pos, varyings, pairs, width, height, line_width, depth_clamp
     """
     from .lines import clip_segments
 
-    p, vary, _, _ = clip_segments(pos, varyings, pairs, depth_clamp)
+    p, vary, _ = clip_segments(pos, varyings, pairs, depth_clamp)
     with np.errstate(all="ignore"):
         w = p[:, :, 3].astype(np.float64)
         ndc = p[:, :, :3].astype(np.float64) / w[:, :, None]
@@ -191,8 +178,5 @@ def line_rectangles(pos, varyings, pairs, width, height, line_width, depth_clamp
     out[..., 2] = ndc[:, end, 2] * cw
     out[..., 3] = cw
     vary4 = vary[:, end]
-    base = 4 * np.arange(k.shape[0], dtype=np.int32)[:, None]
-    idx = np.concatenate([base + np.array([0, 1, 2], np.int32),
-                          base + np.array([0, 2, 3], np.int32)], 1).reshape(-1, 3)
     return (out.reshape(-1, 4), vary4.reshape(4 * k.shape[0], vary.shape[2]).astype(np.float32),
-            idx)
+            quad_triangles(k.shape[0]))

@@ -122,7 +122,12 @@ def point_quads(pos_clip, varyings, vertices, sizes, width, height, depth_clamp=
     vary[..., :nv] = varyings[keep][:, None, :]
     vary[..., nv] = np.array([0.0, 1.0, 1.0, 0.0], np.float32)       # s: left to right
     vary[..., nv + 1] = np.array([1.0, 1.0, 0.0, 0.0], np.float32)   # t: top (upper left) is 0
+    return pos.reshape(-1, 4), vary.reshape(-1, nv + 2), quad_triangles(n)
+
+
+def quad_triangles(n):
+    """(2 n, 3) int32: quads of four vertices each (4 q .. 4 q + 3, counter-clockwise) as
+    two triangles each."""
     base = 4 * np.arange(n, dtype=np.int32)[:, None]
-    idx = np.concatenate([base + np.array([0, 1, 2], np.int32),
-                          base + np.array([0, 2, 3], np.int32)], 1).reshape(-1, 3)
-    return pos.reshape(-1, 4), vary.reshape(-1, nv + 2), idx
+    return np.concatenate([base + np.array([0, 1, 2], np.int32),
+                           base + np.array([0, 2, 3], np.int32)], 1).reshape(-1, 3)

@@ -117,9 +117,12 @@ def test_multisample_lines_and_points_match_llvmpipe(gl, mode, size):
     ref, _, _ = gl.render_draws(vs, COUNT_FS, (W, H), draws, samples=4)
     mine = fb.resolve().color[..., 0]
     ref = ref[..., 0]
-    # samples on the rectangle's edges, whose corners llvmpipe snaps from its own
-    # fixed-point offsets, may fall either way: a few in a thousand
-    assert np.abs(mine - ref).sum() * 4 <= 0.005 * ref.sum() * 4 + 4
+    if mode == "points":
+        np.testing.assert_array_equal(mine, ref)
+    else:
+        # samples on a rectangle's long edges, whose corners llvmpipe snaps from its
+        # own fixed-point offsets, may fall either way: 8 of 3040 and 9 of 7595 here
+        assert np.abs(mine - ref).sum() <= 0.004 * ref.sum()
     assert ref.sum() > 100
 
 
